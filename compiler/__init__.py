@@ -1,0 +1,18 @@
+"""specc.compiler: from the AST to a bit-blasted GR(1) game.
+
+Passes: `elaborate` (names, constants, defines, quantifiers, arrays, types,
+transition systems) -> `classify` (GR(1) parts, LTL patterns with monitors,
+type rules) -> `build_game` (BDDs on a `BDDBackend`).  Imports only `specc.lang`.
+"""
+from . import ir
+from .bdd import BACKENDS, BDDBackend, make_backend
+from .elaborate import Model, Property, elaborate
+from .game import Game, build_game, compile_spec, compile_text
+from .symbols import Variable
+from .temporal import Constraint, GR1Spec, classify
+
+__all__ = [
+    "ir", "elaborate", "classify", "build_game", "compile_spec", "compile_text",
+    "Model", "Property", "GR1Spec", "Constraint", "Game", "Variable",
+    "BDDBackend", "make_backend", "BACKENDS",
+]

@@ -1,0 +1,147 @@
+"""The BDD backends behind one small interface: `dd.cudd` (default) and `dd.autoref`.
+
+Following dd's own habit (`dd/_abc.py`), the operations the compiler and the
+engine need are written once as a Protocol, and each backend is a thin
+adapter.  Nodes are the backend's own node objects (they support `&`, `|`,
+`~`, `^`, `==`); only manager-level operations go through the adapter.  A
+third backend (Sylvan, BuDDy) is one more class.
+
+The compiler creates the manager while bit-blasting, so the interface lives
+here, upstream of `specc.synth`, which only uses it.
+"""
+from __future__ import annotations
+
+from typing import Any, Collection, Iterator, Mapping, Protocol, Sequence, runtime_checkable
+
+from specc.lang.errors import SpeccUsageError
+
+__all__ = ["BDDBackend", "CuddBackend", "AutorefBackend", "make_backend", "BACKENDS"]
+
+Node = Any
+
+
+@runtime_checkable
+class BDDBackend(Protocol):
+    name: str
+    true: Node
+    false: Node
+
+    def declare(self, names: Sequence[str]) -> None: ...
+    def var(self, name: str) -> Node: ...
+    def exist(self, names: Collection[str], u: Node) -> Node: ...
+    def forall(self, names: Collection[str], u: Node) -> Node: ...
+    def and_exists(self, u: Node, v: Node, names: Collection[str]) -> Node: ...
+    def rename(self, u: Node, mapping: Mapping[str, str]) -> Node: ...
+    def ite(self, c: Node, t: Node, e: Node) -> Node: ...
+    def xor(self, u: Node, v: Node) -> Node: ...
+    def count(self, u: Node, care_vars: Collection[str]) -> int: ...
+    def pick_iter(self, u: Node, care_vars: Collection[str]) -> Iterator[dict[str, bool]]: ...
+    def support(self, u: Node) -> set[str]: ...
+    def node_count(self) -> int: ...
+    def group(self, pairs: Sequence[tuple[str, str]]) -> None: ...
+
+
+class _DDBackend:
+    """What dd.cudd and dd.autoref share (they implement the same interface)."""
+
+    name = "?"
+
+    def __init__(self, manager):
+        self.bdd = manager
+        self.true = manager.true
+        self.false = manager.false
+
+    def declare(self, names: Sequence[str]) -> None:
+        self.bdd.declare(*names)
+
+    def var(self, name: str):
+        return self.bdd.var(name)
+
+    def exist(self, names, u):
+        names = set(names)
+        return self.bdd.exist(names, u) if names else u
+
+    def forall(self, names, u):
+        names = set(names)
+        return self.bdd.forall(names, u) if names else u
+
+    def and_exists(self, u, v, names):
+        return self.exist(names, u & v)
+
+    def rename(self, u, mapping):
+        return self.bdd.let(dict(mapping), u) if mapping else u
+
+    def ite(self, c, t, e):
+        return self.bdd.ite(c, t, e)
+
+    def xor(self, u, v):
+        return self.bdd.apply("xor", u, v)
+
+    def count(self, u, care_vars) -> int:
+        care = set(care_vars)
+        if u == self.false:
+            return 0
+        extra = self.support(u) - care
+        if extra:
+            u = self.exist(extra, u)
+        return int(self.bdd.count(u, nvars=len(care)))
+
+    def pick_iter(self, u, care_vars):
+        return self.bdd.pick_iter(u, care_vars=set(care_vars))
+
+    def support(self, u) -> set[str]:
+        return set(self.bdd.support(u))
+
+    def node_count(self) -> int:
+        return len(self.bdd)
+
+    def group(self, pairs) -> None:
+        return None
+
+
+class CuddBackend(_DDBackend):
+    """CUDD through dd.cudd, dynamic reordering on (sifting)."""
+
+    name = "cudd"
+
+    def __init__(self):
+        import dd.cudd as cudd
+        self._cudd = cudd
+        super().__init__(cudd.BDD())
+        self.bdd.configure(reordering=True)
+
+    def and_exists(self, u, v, names):
+        names = set(names)
+        if not names:
+            return u & v
+        return self._cudd.and_exists(u, v, names)
+
+    def group(self, pairs) -> None:
+        # keep each current bit next to its primed copy when CUDD reorders
+        for cur, _nxt in pairs:
+            try:
+                self.bdd.group({cur: 2})
+            except Exception:  # grouping is an optimisation only
+                return
+
+
+class AutorefBackend(_DDBackend):
+    """dd's pure-Python BDDs (slower; no C extension needed)."""
+
+    name = "autoref"
+
+    def __init__(self):
+        import dd.autoref as autoref
+        super().__init__(autoref.BDD())
+
+
+BACKENDS = {"cudd": CuddBackend, "autoref": AutorefBackend}
+
+
+def make_backend(name: str = "cudd") -> BDDBackend:
+    try:
+        cls = BACKENDS[name]
+    except KeyError:
+        raise SpeccUsageError(f"unknown BDD backend {name!r}; choose one of: "
+                              + ", ".join(BACKENDS)) from None
+    return cls()

@@ -1,0 +1,274 @@
+"""GR(1) classification and the translation of LTL patterns into GR(1).
+
+A GR(1) specification (Bloem, Jobstmann, Piterman, Pnueli, Sa'ar, "Synthesis
+of Reactive(1) Designs", JCSS 2012) has, per side, an initial condition, a
+safety condition `G rho` over current and next values, and justice goals
+`G F J`.  This pass sorts every assumption and guarantee into those six parts:
+
+    p                  init                (no temporal operator, no next)
+    G p, always p      safety              (p reads current and next values;
+                                            `X q` of a state formula q is next(q))
+    G F p              justice
+    G (a & b)          G a & G b, each classified
+
+and translates the patterns below with a *monitor*: a fresh Boolean variable
+owned by the side of the property, with its own init and safety constraints
+(lagged by one step so that it reads only current values, which keeps the
+type rules of both sides):
+
+    F q              m(0) = false, m' <-> (m | q),      justice  m | q
+    G (p -> F q)     w(0) = false, w' <-> ((w | p) & !q), justice  !w
+    p U q            a(0) = true,  a' <-> (a & !q), G (a -> p | q), justice !a
+    p W q            as U without the justice
+    X q              f(0) = true,  !f', G (f -> next(q))
+
+`w` is true while a request is pending from an earlier step: G(p -> F q) holds
+iff it is false infinitely often.  Anything else is rejected with a message
+naming the part that is not GR(1).  The type rules of `docs/design.md` are
+checked here: env init reads env variables only, env safety may not read the
+next value of a system variable.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from specc.lang.errors import Diagnostic, Location, SpeccGR1Error, SpeccTypeError
+
+from . import ir
+from .elaborate import Model, Property
+from .symbols import Variable
+
+__all__ = ["Constraint", "GR1Spec", "classify"]
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One conjunct of an init, safety or justice condition, with its origin."""
+
+    name: str
+    formula: ir.Formula
+    loc: Location
+    part: str  # "init", "safety" or "justice"
+    side: str  # "env" or "sys"
+    monitor: str | None = None  # the monitor variable it belongs to, if any
+
+
+@dataclass
+class GR1Spec:
+    """A specification sorted into the six parts of a GR(1) game."""
+
+    file: str
+    source: str
+    variables: list[Variable]
+    constraints: list[Constraint]
+    consts: dict
+    warnings: list[Diagnostic] = field(default_factory=list)
+
+    def part(self, side: str, part: str) -> list[Constraint]:
+        return [c for c in self.constraints if c.side == side and c.part == part]
+
+    @property
+    def monitors(self) -> list[Variable]:
+        return [v for v in self.variables if v.monitor]
+
+
+def _is_state(f) -> bool:
+    return not ir.has_temporal(f) and not ir.has_next(f)
+
+
+def _describe(f) -> str:
+    if isinstance(f, ir.Temp):
+        inner = f.arg
+        if f.op == "F" and isinstance(inner, ir.Temp) and inner.op == "G":
+            return "F G (persistence)"
+        if f.op == "G" and isinstance(inner, ir.Temp) and inner.op == "F":
+            return "G F"
+        return f.op
+    if isinstance(f, ir.TempBin):
+        return f.op
+    return "a temporal operator"
+
+
+class _Classifier:
+    def __init__(self, model: Model):
+        self.model = model
+        self.vars = {v.name: v for v in model.variables}
+        self.out: list[Constraint] = []
+        self.new_vars: list[Variable] = []
+        self.nmon = 0
+
+    # ---- helpers
+    def error(self, msg: str, loc: Location) -> SpeccGR1Error:
+        return SpeccGR1Error(msg, loc, source=self.model.source)
+
+    def _monitor(self, side: str, prop: Property, what: str) -> ir.BVar:
+        self.nmon += 1
+        name = f"__{what}{self.nmon}"
+        while name in self.vars:
+            name = "_" + name
+        var = Variable(name, side, "bool", 0, 1, (), prop.loc, monitor=True)
+        self.vars[name] = var
+        self.new_vars.append(var)
+        return ir.BVar(name, False, prop.loc)
+
+    def add(self, prop: Property, side: str, part: str, f, monitor: str | None = None) -> None:
+        if isinstance(f, ir.BConst) and f.value and part != "justice":
+            return
+        self.out.append(Constraint(prop.name, f, prop.loc, part, side, monitor))
+
+    def transition(self, f, prop: Property):
+        """`f` with X of state formulas turned into next(...); error otherwise."""
+        if isinstance(f, ir.Temp) and f.op == "X":
+            if not _is_state(f.arg):
+                raise self.error("`X` applies here to a formula that already looks ahead or is "
+                                 "temporal; a GR(1) safety condition may look one step ahead",
+                                 f.loc)
+            return ir.shift_next(f.arg)
+        if isinstance(f, (ir.Temp, ir.TempBin)):
+            raise self.error(f"`{_describe(f)}` nested inside a safety formula is not GR(1); "
+                             "use it at the top level of its own property", f.loc)
+        kids = ir.children(f)
+        if not kids or not any(ir.has_temporal(k) for k in kids):
+            return f
+        new = [self.transition(k, prop) for k in kids]
+        if isinstance(f, ir.Not):
+            return ir.mk_not(new[0], f.loc)
+        if isinstance(f, ir.And):
+            return ir.mk_and(new, f.loc)
+        if isinstance(f, ir.Or):
+            return ir.mk_or(new, f.loc)
+        if isinstance(f, ir.Xor):
+            return ir.mk_xor(new[0], new[1], f.loc)
+        if isinstance(f, ir.Iff):
+            return ir.mk_iff(new[0], new[1], f.loc)
+        return f  # pragma: no cover - Cmp has no Boolean children
+
+    # ---- the classification
+    def prop(self, p: Property) -> None:
+        side = "env" if p.kind == "assume" else "sys"
+        f = p.formula
+        if p.init:
+            if ir.has_temporal(f) or ir.has_next(f):
+                raise self.error("an `init` condition is about the initial state only: it may not "
+                                 "contain next values or temporal operators", p.loc)
+            self.add(p, side, "init", f)
+            return
+        for part in (f.args if isinstance(f, ir.And) else (f,)):
+            self.top(p, side, part)
+
+    def top(self, p: Property, side: str, f) -> None:
+        if not ir.has_temporal(f):
+            if ir.has_next(f):
+                raise self.error("this formula reads next values but is not under `always`/`G`: "
+                                 "an initial condition cannot look ahead (did you mean "
+                                 "`always ...`?)", f.loc)
+            self.add(p, side, "init", f)
+            return
+        if isinstance(f, ir.Temp) and f.op == "G":
+            self.under_g(p, side, f.arg, f.loc)
+            return
+        if isinstance(f, ir.Temp) and f.op == "F":
+            q = f.arg
+            if isinstance(q, ir.Temp) and q.op == "G":
+                raise self.error("`F G ...` (persistence) is not GR(1) and has no GR(1) "
+                                 "translation; weaken it to `G F ...` or strengthen it to "
+                                 "`G ...`", f.loc)
+            if not _is_state(q):
+                raise self.error(f"`F` of a formula with `{_describe(q)}` or next values is not a "
+                                 "supported pattern; `F p` needs a state formula p", q.loc)
+            m = self._monitor(side, p, "ev")
+            self.add(p, side, "init", ir.mk_not(m), m.name)
+            self.add(p, side, "safety", ir.mk_iff(ir.shift_next(m), ir.mk_or([m, q])), m.name)
+            self.add(p, side, "justice", ir.mk_or([m, q]), m.name)
+            return
+        if isinstance(f, ir.TempBin):
+            a_, b_ = f.left, f.right
+            if not (_is_state(a_) and _is_state(b_)):
+                raise self.error(f"`{f.op}` needs state formulas on both sides (no next values, "
+                                 "no temporal operators) to be translated to GR(1)", f.loc)
+            a = self._monitor(side, p, "until")
+            self.add(p, side, "init", a, a.name)
+            self.add(p, side, "safety", ir.mk_iff(ir.shift_next(a), ir.mk_and([a, ir.mk_not(b_)])),
+                     a.name)
+            self.add(p, side, "safety", ir.mk_implies(a, ir.mk_or([a_, b_])), a.name)
+            if f.op == "U":
+                self.add(p, side, "justice", ir.mk_not(a), a.name)
+            return
+        if isinstance(f, ir.Temp) and f.op == "X":
+            q = f.arg
+            if not _is_state(q):
+                raise self.error("`X` at the top level needs a state formula", f.loc)
+            first = self._monitor(side, p, "first")
+            self.add(p, side, "init", first, first.name)
+            self.add(p, side, "safety", ir.mk_not(ir.shift_next(first)), first.name)
+            self.add(p, side, "safety", ir.mk_implies(first, ir.shift_next(q)), first.name)
+            return
+        bad = next(x for x in ir.walk(f) if isinstance(x, (ir.Temp, ir.TempBin)))
+        raise self.error(f"not GR(1): `{_describe(bad)}` appears under a Boolean operator at the "
+                         "top of the property; GR(1) properties are conjunctions of an initial "
+                         "condition, `G` safety, `G F` justice and the patterns F p, G(p -> F q), "
+                         "p U q, p W q", bad.loc)
+
+    def under_g(self, p: Property, side: str, g, loc: Location) -> None:
+        if isinstance(g, ir.And):
+            for part in g.args:
+                self.under_g(p, side, part, loc)
+            return
+        if isinstance(g, ir.Temp) and g.op == "G":
+            self.under_g(p, side, g.arg, loc)
+            return
+        if isinstance(g, ir.Temp) and g.op == "F":
+            inner = g.arg
+            if isinstance(inner, ir.Temp) and inner.op == "G":
+                raise self.error("`G F G ...` is not GR(1)", inner.loc)
+            self.add(p, side, "justice", self.transition(inner, p))
+            return
+        # response: G (p -> F q), i.e. Or(!p, F q) after folding
+        if isinstance(g, ir.Or) and any(isinstance(a, ir.Temp) and a.op == "F" for a in g.args):
+            fs = [a for a in g.args if isinstance(a, ir.Temp) and a.op == "F"]
+            rest = [a for a in g.args if a not in fs]
+            if len(fs) == 1 and all(_is_state(a) for a in rest) and _is_state(fs[0].arg):
+                trigger = ir.mk_not(ir.mk_or(rest))
+                q = fs[0].arg
+                w = self._monitor(side, p, "resp")
+                self.add(p, side, "init", ir.mk_not(w), w.name)
+                self.add(p, side, "safety",
+                         ir.mk_iff(ir.shift_next(w), ir.mk_and([ir.mk_or([w, trigger]), ir.mk_not(q)])),
+                         w.name)
+                self.add(p, side, "justice", ir.mk_not(w), w.name)
+                return
+            raise self.error("`G (p -> F q)` is translated only when p and q are state formulas "
+                             "(no next values or temporal operators)", fs[0].loc)
+        self.add(p, side, "safety", self.transition(g, p))
+
+    # ---- type rules
+    def check(self, c: Constraint) -> None:
+        reads = ir.variables(c.formula)
+        if c.side == "env" and c.part == "init":
+            bad = sorted(n for n, _ in reads if self.vars[n].owner == "sys")
+            if bad:
+                raise SpeccTypeError(
+                    f"an initial assumption may read only env variables; `{bad[0]}` is a system "
+                    "variable (state the system's initial values with `guarantee init`)",
+                    c.loc, source=self.model.source)
+        if c.side == "env" and c.part == "safety":
+            bad = sorted(n for n, nx in reads if nx and self.vars[n].owner == "sys")
+            if bad:
+                raise SpeccTypeError(
+                    f"an assumption may not read the next value of system variable `{bad[0]}`: "
+                    "the environment moves first and cannot see the system's next move",
+                    c.loc, source=self.model.source)
+
+    def run(self) -> GR1Spec:
+        for p in self.model.props:
+            self.prop(p)
+        for c in self.out:
+            self.check(c)
+        return GR1Spec(self.model.file, self.model.source,
+                       list(self.model.variables) + self.new_vars, self.out,
+                       dict(self.model.consts), list(self.model.warnings))
+
+
+def classify(model: Model) -> GR1Spec:
+    """Sort the properties of `model` into GR(1) parts, adding pattern monitors."""
+    return _Classifier(model).run()

@@ -1,0 +1,329 @@
+"""Parsing `.gr1` text into the AST of `specc.lang.ast` (Lark, LALR(1)).
+
+The grammar lives in `grammar.lark` beside this module.  Lark errors are turned
+into `SpeccSyntaxError`s that name the file, line and column, show the line
+with a caret and list what was expected in the words a user writes.  Errors
+raised inside the transformer reach the caller unwrapped (lark wraps them in
+`VisitError`; `parse` unwraps them in one place).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
+                             UnexpectedToken, VisitError)
+
+from . import ast as A
+from .errors import Location, SpeccError, SpeccSyntaxError
+
+__all__ = ["parse", "grammar_text", "lark_parser"]
+
+# How lark's terminal names read to a user.
+_TERMINAL_WORDS = {
+    "NAME": "a name", "INT": "a number", "LPAR": "'('", "RPAR": "')'",
+    "LSQB": "'['", "RSQB": "']'", "LBRACE": "'{'", "RBRACE": "'}'",
+    "COLON": "':'", "COMMA": "','", "DOT": "'.'", "QUOTE": "\"'\"", "EQUAL": "'='",
+    "BANG": "'!'", "VBAR": "'|'", "AMPERSAND": "'&'", "MINUS": "'-'",
+"ENV": "'env'", "SYS": "'sys'",
+    "ASSUME": "'assume'", "GUARANTEE": "'guarantee'", "INIT": "'init'",
+    "FORALL": "'forall'", "EXISTS": "'exists'", "G": "'G'", "F": "'F'", "X": "'X'",
+    "U": "'U'", "W": "'W'", "$END": "end of input",
+}
+
+
+def grammar_text() -> str:
+    """The Lark grammar of the language, as shipped."""
+    return resources.files(__package__).joinpath("grammar.lark").read_text(encoding="utf-8")
+
+
+@lru_cache(maxsize=1)
+def lark_parser() -> Lark:
+    return Lark(grammar_text(), parser="lalr", lexer="basic", propagate_positions=True,
+                maybe_placeholders=False)
+
+
+def _word(term: str) -> str:
+    if term in _TERMINAL_WORDS:
+        return _TERMINAL_WORDS[term]
+    try:
+        pattern = lark_parser().get_terminal(term).pattern
+        if pattern.type == "str":
+            return f"'{pattern.value}'"
+    except KeyError:
+        pass
+    return term.lower()
+
+
+class _Build(Transformer):
+    """Lark tree -> frozen AST dataclasses, positions kept."""
+
+    def __init__(self, file: str):
+        super().__init__()
+        self.file = file
+
+    def _loc(self, meta) -> Location:
+        if getattr(meta, "empty", True):
+            return Location(self.file)
+        return Location(self.file, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def _tok_loc(self, tok: Token) -> Location:
+        return Location(self.file, tok.line, tok.column, tok.end_line, tok.end_column)
+
+    # ---- items
+    @v_args(meta=True)
+    def start(self, meta, items):
+        return tuple(items)
+
+    @v_args(meta=True)
+    def const_decl(self, meta, c):
+        return A.ConstDecl(str(c[0]), c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def var_decl(self, meta, c):
+        owner = c[0]
+        names = tuple(str(x) for x in c[1:] if isinstance(x, Token) and x.type == "NAME")
+        dims = tuple(x for x in c if isinstance(x, A.Dim))
+        vtype = c[-1]
+        return A.VarDecl(owner, names, dims, vtype, self._loc(meta))
+
+    @v_args(meta=True)
+    def dim(self, meta, c):
+        return A.Dim(c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def t_bool(self, meta, c):
+        return A.TBool(self._loc(meta))
+
+    @v_args(meta=True)
+    def t_range(self, meta, c):
+        return A.TRange(c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def t_enum(self, meta, c):
+        return A.TEnum(tuple(str(x) for x in c), self._loc(meta))
+
+    def owner(self, c):
+        return str(c[0])
+
+    def kind(self, c):
+        return str(c[0])
+
+    def cmp_op(self, c):
+        return str(c[0])
+
+    add_op = mul_op = cmp_op
+
+    @v_args(meta=True)
+    def define_decl(self, meta, c):
+        params = c[1] if len(c) == 3 else ()
+        return A.DefineDecl(str(c[0]), params, c[-1], self._loc(meta))
+
+    def params(self, c):
+        return tuple(str(x) for x in c)
+
+    def label(self, c):
+        return str(c[0])
+
+    @v_args(meta=True)
+    def prop(self, meta, c):
+        kind = c[0]
+        name = None
+        init = False
+        for x in c[1:-1]:
+            if isinstance(x, Token) and x.type == "INIT":
+                init = True
+            else:
+                name = x
+        return A.Prop(kind, name, init, c[-1], self._loc(meta))
+
+    @v_args(meta=True)
+    def block(self, meta, c):
+        return A.Block(str(c[1]), c[2], c[3], tuple(c[4:]), self._loc(meta))
+
+    @v_args(meta=True)
+    def ts_decl(self, meta, c):
+        return A.TSDecl(c[0], str(c[1]), c[2], tuple(c[3:]), self._loc(meta))
+
+    @v_args(meta=True)
+    def ts_init(self, meta, c):
+        return A.TSInit(tuple(c[1:]), self._loc(meta))
+
+    @v_args(meta=True)
+    def ts_edge(self, meta, c):
+        label = None
+        guard = action = None
+        exprs = []
+        for x in c:
+            if isinstance(x, str) and not isinstance(x, Token):
+                label = x
+            elif isinstance(x, tuple) and x and x[0] == "when":
+                guard = x[1]
+            elif isinstance(x, tuple) and x and x[0] == "do":
+                action = x[1]
+            else:
+                exprs.append(x)
+        return A.TSEdge(label, exprs[0], tuple(exprs[1:]), guard, action, self._loc(meta))
+
+    def ts_guard(self, c):
+        return ("when", c[0])
+
+    def ts_action(self, c):
+        return ("do", c[0])
+
+    @v_args(meta=True)
+    def ts_block(self, meta, c):
+        return A.TSBlock(str(c[1]), c[2], c[3], tuple(c[4:]), self._loc(meta))
+
+    # ---- expressions
+    @v_args(meta=True)
+    def iff(self, meta, c):
+        return A.Binary("<->", c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def implies(self, meta, c):
+        return A.Binary("->", c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def or_(self, meta, c):
+        return A.Binary("|", c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def xor(self, meta, c):
+        return A.Binary("xor", c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def and_(self, meta, c):
+        return A.Binary("&", c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def tbinary(self, meta, c):
+        return A.TemporalBinary(str(c[1]), c[0], c[2], self._loc(meta))
+
+    @v_args(meta=True)
+    def not_(self, meta, c):
+        return A.Unary("!", c[0], self._loc(meta))
+
+    @v_args(meta=True)
+    def tunary(self, meta, c):
+        return A.Temporal(str(c[0]), c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def always(self, meta, c):
+        return A.Temporal("G", c[0], self._loc(meta))
+
+    @v_args(meta=True)
+    def eventually(self, meta, c):
+        return A.Temporal("F", c[0], self._loc(meta))
+
+    @v_args(meta=True)
+    def quant(self, meta, c):
+        return A.Quant(str(c[0]), str(c[1]), c[2], c[3], c[4], self._loc(meta))
+
+    @v_args(meta=True)
+    def compare(self, meta, c):
+        return A.Binary(str(c[1]), c[0], c[2], self._loc(meta))
+
+    @v_args(meta=True)
+    def in_range(self, meta, c):
+        return A.InRange(c[0], c[1], c[2], self._loc(meta))
+
+    @v_args(meta=True)
+    def in_set(self, meta, c):
+        return A.InSet(c[0], tuple(c[1:]), self._loc(meta))
+
+    @v_args(meta=True)
+    def arith(self, meta, c):
+        return A.Binary(str(c[1]), c[0], c[2], self._loc(meta))
+
+    @v_args(meta=True)
+    def neg(self, meta, c):
+        return A.Unary("-", c[0], self._loc(meta))
+
+    @v_args(meta=True)
+    def prime(self, meta, c):
+        return A.Next(c[0], self._loc(meta))
+
+    @v_args(meta=True)
+    def num(self, meta, c):
+        return A.Num(int(c[0]), self._loc(meta))
+
+    @v_args(meta=True)
+    def true(self, meta, c):
+        return A.BoolLit(True, self._loc(meta))
+
+    @v_args(meta=True)
+    def false(self, meta, c):
+        return A.BoolLit(False, self._loc(meta))
+
+    @v_args(meta=True)
+    def name(self, meta, c):
+        return A.Name(str(c[0]), self._loc(meta))
+
+    @v_args(meta=True)
+    def member(self, meta, c):
+        return A.Member(str(c[0]), str(c[1]), self._loc(meta))
+
+    @v_args(meta=True)
+    def index(self, meta, c):
+        return A.Index(c[0], c[1], self._loc(meta))
+
+    @v_args(meta=True)
+    def call(self, meta, c):
+        return A.Call(str(c[0]), tuple(c[1:]), self._loc(meta))
+
+    @v_args(meta=True)
+    def next_(self, meta, c):
+        return A.Next(c[0], self._loc(meta))
+
+
+def _syntax_error(e: UnexpectedInput, text: str, file: str) -> SpeccSyntaxError:
+    line, col = getattr(e, "line", 0) or 0, getattr(e, "column", 0) or 0
+    if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
+        lines = text.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+        expected = sorted({_word(t) for t in e.expected})
+        msg = "unexpected end of input; expected " + _one_of(expected)
+        return SpeccSyntaxError(msg, Location(file, line, col), source=text)
+    if isinstance(e, UnexpectedToken):
+        tok = e.token
+        expected = sorted({_word(t) for t in e.accepts or e.expected})
+        msg = f"unexpected {tok.value!r}; expected " + _one_of(expected)
+        loc = Location(file, tok.line, tok.column, tok.end_line or tok.line,
+                       tok.end_column or tok.column + len(str(tok.value)))
+        return SpeccSyntaxError(msg, loc, source=text)
+    if isinstance(e, UnexpectedCharacters):
+        ch = text[e.pos_in_stream] if 0 <= e.pos_in_stream < len(text) else "?"
+        allowed = sorted({_word(t) for t in (e.allowed or ())})
+        msg = f"unexpected character {ch!r}"
+        if allowed:
+            msg += "; expected " + _one_of(allowed)
+        return SpeccSyntaxError(msg, Location(file, line, col, line, col + 1), source=text)
+    return SpeccSyntaxError(str(e), Location(file, line, col), source=text)
+
+
+def _one_of(words: list[str]) -> str:
+    if len(words) == 1:
+        return words[0]
+    if len(words) > 8:
+        return "one of " + ", ".join(words[:8]) + ", ..."
+    return "one of " + ", ".join(words)
+
+
+def parse(text: str, file: str = "<input>") -> A.Spec:
+    """Parse `.gr1` source text; raise `SpeccSyntaxError` with a location on bad input."""
+    if not isinstance(text, str):
+        raise TypeError("parse() takes the source text as a str")
+    try:
+        tree = lark_parser().parse(text)
+    except UnexpectedInput as e:
+        raise _syntax_error(e, text, file) from None
+    try:
+        items = _Build(file).transform(tree)
+    except VisitError as e:  # lark wraps what the transformer raises
+        inner = e.orig_exc
+        if isinstance(inner, SpeccError):
+            raise inner.with_source(text) from None
+        raise
+    return A.Spec(tuple(items), file=file, source=text)
