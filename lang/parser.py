@@ -40,7 +40,7 @@ def grammar_text() -> str:
 
 @lru_cache(maxsize=1)
 def lark_parser() -> Lark:
-    return Lark(grammar_text(), parser="lalr", lexer="basic", propagate_positions=True,
+    return Lark(grammar_text(), parser="lalr", lexer="basic", propagate_positions=True, cache=True,
                 maybe_placeholders=False)
 
 

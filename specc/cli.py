@@ -1,0 +1,176 @@
+"""The `specc` command line.
+
+    specc check FILE [-D NAME=VALUE ...] [--init SEMANTICS] [--backend cudd|autoref] [--json]
+
+Exit status: 0 realizable, 1 unrealizable, 2 invalid input or usage, 3 an
+internal error (a bug in specc: please report it).  Only this module prints;
+the library raises `SpeccError`s, which are rendered here with file, line,
+column and a caret under the offending text.  Reference: docs/cli.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Sequence
+
+from specc import __version__
+from specc.compiler import compile_spec
+from specc.lang import SpeccError, SpeccUsageError, parse
+from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve
+
+__all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
+
+EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
+
+_SEMANTICS_TEXT = {
+    "forall-exists": "for every initial input allowed by the assumptions there is an initial "
+                     "output allowed by the guarantees from which the system wins",
+    "forall-forall": "every initial state allowed by the assumptions and guarantees together "
+                     "must be winning",
+    "exists-forall": "the system fixes its initial outputs before it sees the initial inputs",
+    "exists-exists": "the system picks the whole initial state",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # usage errors: exit 2 with one clear line
+        self.print_usage(sys.stderr)
+        print(f"specc: usage error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_INVALID)
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="specc", description="GR(1) specification compiler for robot controllers")
+    p.add_argument("--version", action="version", version=f"specc {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    c = sub.add_parser("check", help="decide whether a controller exists (realizability)")
+    c.add_argument("file", metavar="FILE", help="a .gr1 spec, or - for standard input")
+    c.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a `const` of the spec (repeatable)")
+    c.add_argument("--init", default="forall-exists", metavar="SEMANTICS",
+                   help="initial-condition reading: " + ", ".join(SEMANTICS)
+                   + " (aliases: " + ", ".join(f"{k}={v}" for k, v in ALIASES.items()) + ")")
+    c.add_argument("--backend", default="cudd", choices=["cudd", "autoref"],
+                   help="BDD library (default: cudd)")
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c._parser_class = _Parser
+    return p
+
+
+def _defines(items: Sequence[str]) -> dict[str, int]:
+    out = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        name = name.strip()
+        if not eq or not name.isidentifier():
+            raise SpeccUsageError(f"-D {item!r}: expected NAME=VALUE, e.g. -D N=4")
+        try:
+            out[name] = int(value.strip())
+        except ValueError:
+            raise SpeccUsageError(f"-D {item!r}: the value must be an integer") from None
+    return out
+
+
+def _read(path: str) -> tuple[str, str]:
+    if path == "-":
+        return sys.stdin.read(), "<stdin>"
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read(), path
+    except UnicodeDecodeError as e:
+        raise SpeccUsageError(f"cannot read {path}: not UTF-8 text ({e.reason} at byte {e.start})")
+    except OSError as e:
+        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def _variables(game) -> list[dict]:
+    return [{"name": v.name, "owner": v.owner, "type": v.type_text(), "bits": v.nbits,
+             "monitor": v.monitor} for v in game.variables]
+
+
+def _check(args) -> int:
+    sem = canonical_semantics(args.init)
+    defines = _defines(args.defines)
+    text, name = _read(args.file)
+    t0 = time.perf_counter()
+    spec = parse(text, name)
+    t1 = time.perf_counter()
+    game = compile_spec(spec, defines=defines, backend=args.backend)
+    t2 = time.perf_counter()
+    sol = solve(game, init=sem, early_stop=True)
+    t3 = time.perf_counter()
+    timings = {"parse": t1 - t0, "compile": t2 - t1, "fixpoint": t3 - t2}
+    for w in game.warnings:
+        print(w.render(text), file=sys.stderr)
+    shape = game.shape()
+    if args.json:
+        out = {
+            "file": name, "realizable": sol.realizable, "time_s": round(t3 - t0, 6),
+            "timings_s": {k: round(v, 6) for k, v in timings.items()},
+            "backend": args.backend, "init_semantics": sem, "variables": _variables(game),
+            "shape": shape, "z_rounds": sol.z_rounds,
+            "warnings": [{"message": w.message, "line": w.loc.line if w.loc else None,
+                          "column": w.loc.column if w.loc else None} for w in game.warnings],
+            "witness": sol.witness, "version": __version__,
+        }
+        print(json.dumps(out, sort_keys=True))
+    else:
+        e, s = shape["env"], shape["sys"]
+        print(f"spec      {name}")
+        print(f"inputs    {e['variables']} variables, {e['bits']} bits   "
+              f"(init {e['init']}, safety {e['safety']}, justice {e['justice']})")
+        print(f"outputs   {s['variables']} variables, {s['bits']} bits   "
+              f"(init {s['init']}, safety {s['safety']}, justice {s['justice']})")
+        if shape["monitors"]:
+            print(f"monitors  {shape['monitors']} (for LTL patterns)")
+        print(f"init      {sem}: {_SEMANTICS_TEXT[sem]}")
+        print(f"backend   {args.backend}")
+        verdict = "REALIZABLE" if sol.realizable else "UNREALIZABLE"
+        print(f"verdict   {verdict}")
+        if not sol.realizable and sol.witness:
+            shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
+            print(f"witness   no winning initial output for the initial inputs {shown}")
+        print(f"time      {t3 - t0:.3f} s (parse {timings['parse']:.3f}, compile "
+              f"{timings['compile']:.3f}, fixpoint {timings['fixpoint']:.3f}; "
+              f"{sol.z_rounds} rounds of Z)")
+    return EXIT_REALIZABLE if sol.realizable else EXIT_UNREALIZABLE
+
+
+def _val(v) -> str:
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _build_parser()
+    args = parser.parse_args(argv)
+    want_json = getattr(args, "json", False)
+    try:
+        if args.command == "check":
+            return _check(args)
+        raise SpeccUsageError(f"unknown command {args.command}")  # pragma: no cover
+    except SpeccError as e:
+        print(e.render(), file=sys.stderr)
+        if want_json:
+            loc = e.loc
+            print(json.dumps({"error": {"kind": e.kind, "message": e.message,
+                                        "file": loc.file if loc else None,
+                                        "line": loc.line if loc else None,
+                                        "column": loc.column if loc else None}}))
+        return EXIT_INVALID
+    except RecursionError:
+        print("specc: error: the spec is nested too deeply to process", file=sys.stderr)
+        return EXIT_INVALID
+    except KeyboardInterrupt:
+        print("specc: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # a bug: say so plainly, no traceback for the user
+        print(f"specc: internal error ({type(e).__name__}: {e}); this is a bug in specc "
+              f"{__version__}, please report it with the spec that caused it", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
