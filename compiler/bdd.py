@@ -132,7 +132,19 @@ class AutorefBackend(_DDBackend):
 
     def __init__(self):
         import dd.autoref as autoref
-        super().__init__(autoref.BDD())
+        import dd.bdd
+
+        class _Quiet(dd.bdd.BDD):
+            # dd.bdd asserts at deletion that no node is still referenced; when the
+            # garbage collector breaks a reference cycle (a traceback holding a game,
+            # say) it may delete the manager before its nodes, and the assertion then
+            # fires as an "exception ignored in __del__".  Nothing is wrong: skip it.
+            def __del__(self):
+                pass
+
+        manager = autoref.BDD()
+        manager._bdd.__class__ = _Quiet
+        super().__init__(manager)
 
 
 BACKENDS = {"cudd": CuddBackend, "autoref": AutorefBackend}

@@ -1,4 +1,4 @@
-"""GR(1) realizability by the three-nested fixpoint of Piterman, Pnueli and Sa'ar.
+r"""GR(1) realizability by the three-nested fixpoint of Piterman, Pnueli and Sa'ar.
 
 N. Piterman, A. Pnueli, Y. Sa'ar, "Synthesis of Reactive(1) Designs", VMCAI 2006;
 R. Bloem et al., "Synthesis of Reactive(1) Designs", JCSS 78(3), 2012.
