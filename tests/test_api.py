@@ -1,0 +1,66 @@
+"""The public API: `__all__` names exist, and packages import only along the design's arrows."""
+import ast
+import importlib
+import pathlib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.synth", "specc.runtime",
+            "specc.planners"]
+FOLDERS = {"lang": "specc.lang", "compiler": "specc.compiler", "synth": "specc.synth",
+           "runtime": "specc.runtime", "planners": "specc.planners"}
+# which of our packages each stage may import (docs/design.md, docs/architecture.md)
+ALLOWED = {
+    "specc.lang": set(),
+    "specc.compiler": {"specc.lang"},
+    "specc.synth": {"specc.compiler", "specc.lang"},
+    "specc.runtime": set(),
+    "specc.planners": set(),
+}
+
+
+@pytest.mark.parametrize("name", PACKAGES)
+def test_all_names_exist(name):
+    mod = importlib.import_module(name)
+    assert isinstance(mod.__all__, (list, tuple))
+    for n in mod.__all__:
+        assert hasattr(mod, n), f"{name}.__all__ lists {n!r}, which does not exist"
+
+
+def _imports(path: pathlib.Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.add(node.module)
+    return {n for n in out if n.split(".")[0] in ("specc",) + tuple(FOLDERS)}
+
+
+@pytest.mark.parametrize("folder", sorted(FOLDERS))
+def test_import_arrows(folder):
+    pkg = FOLDERS[folder]
+    for path in sorted((ROOT / folder).rglob("*.py")):
+        for imp in _imports(path):
+            assert imp.split(".")[0] == "specc", f"{path}: imports top-level {imp!r}"
+            target = ".".join(imp.split(".")[:2])
+            if target == pkg:
+                continue
+            assert target in ALLOWED[pkg], f"{path.relative_to(ROOT)} imports {imp} ({pkg} may import {sorted(ALLOWED[pkg]) or 'nothing of ours'})"
+
+
+def test_one_import_root_installed():
+    import importlib.metadata
+    top = importlib.metadata.distribution("specc").read_text("top_level.txt").split()
+    assert top == ["specc"]
+
+
+def test_root_exception():
+    from specc import SpeccError
+    from specc.lang import errors
+    for n in errors.__all__:
+        obj = getattr(errors, n)
+        if isinstance(obj, type) and issubclass(obj, Exception):
+            assert issubclass(obj, SpeccError)
