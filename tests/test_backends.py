@@ -1,0 +1,49 @@
+"""One suite for every BDD backend behind `specc.compiler.bdd.BDDBackend` (as dd's tests do)."""
+import pytest
+
+from specc.compiler import BACKENDS, make_backend
+from specc.compiler.bdd import BDDBackend
+from specc.lang import SpeccUsageError
+
+
+@pytest.fixture(params=sorted(BACKENDS))
+def bdd(request):
+    b = make_backend(request.param)
+    b.declare(["x", "x'", "y", "y'"])
+    return b
+
+
+def test_protocol(bdd):
+    assert isinstance(bdd, BDDBackend)
+    assert bdd.name in BACKENDS
+
+
+def test_boolean_operations(bdd):
+    x, y = bdd.var("x"), bdd.var("y")
+    assert (x & ~x) == bdd.false
+    assert (x | ~x) == bdd.true
+    assert bdd.xor(x, y) == ((x & ~y) | (~x & y))
+    assert bdd.ite(x, y, ~y) == ~bdd.xor(x, y)
+
+
+def test_quantifiers_and_rename(bdd):
+    x, y, xp = bdd.var("x"), bdd.var("y"), bdd.var("x'")
+    assert bdd.exist(["x"], x & y) == y
+    assert bdd.forall(["x"], x | y) == y
+    assert bdd.and_exists(x, x & y, ["x"]) == y
+    assert bdd.and_exists(x, y, []) == (x & y)
+    assert bdd.rename(x & y, {"x": "x'"}) == (xp & y)
+    assert bdd.support(x & y) == {"x", "y"}
+
+
+def test_count_and_pick(bdd):
+    x, y = bdd.var("x"), bdd.var("y")
+    assert bdd.count(x | y, ["x", "y"]) == 3
+    assert bdd.count(bdd.false, ["x"]) == 0
+    picks = list(bdd.pick_iter(x & ~y, ["x", "y"]))
+    assert picks == [{"x": True, "y": False}]
+
+
+def test_unknown_backend():
+    with pytest.raises(SpeccUsageError, match="unknown BDD backend"):
+        make_backend("sylvan")
