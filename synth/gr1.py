@@ -15,7 +15,8 @@ system goal j the increasing Y-sets Y_j[r] and the X-sets X_j[r][i], which is
 what a memoryful strategy needs (rank r toward goal j, and the X-set that holds
 while env goal i is not met).
 
-Options: `recycle` starts each nu X from its value in the previous Z round
+Options: `partitioned` keeps the system's safety as clusters with early
+quantification (`cpre.py`), `recycle` starts each nu X from its value in the previous Z round
 (sound because Z and the Y-iterates only shrink), `early_stop` ends as soon
 as the initial condition fails for the current Z (a superset of the winning
 region, so it fails for the winning region too).
@@ -27,6 +28,7 @@ from dataclasses import dataclass, field
 
 from specc.compiler import Game
 
+from .cpre import ControllablePre
 from .initial import canonical_semantics, check_initial
 
 __all__ = ["Iterates", "Solution", "solve", "cpre"]
@@ -64,20 +66,19 @@ def cpre(game: Game, target, *, rho_e=None, rho_s=None):
 
 
 def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
-          early_stop: bool = False, keep_iterates: bool = True) -> Solution:
+          early_stop: bool = False, keep_iterates: bool = True,
+          partitioned: bool = True) -> Solution:
     """Decide realizability; return the winning region and the kept iterates."""
     t0 = time.perf_counter()
     sem = canonical_semantics(init)
     b = game.bdd
-    rho_e, rho_s = game.rho_env, game.rho_sys
     dom = game.dom
     prime = game.prime
     je = [u for _n, u in game.env_justice]
     js = [u for _n, u in game.sys_justice]
     not_je = [~u for u in je]
 
-    def pre(t):
-        return cpre(game, t, rho_e=rho_e, rho_s=rho_s)
+    pre = ControllablePre(game, partitioned=partitioned)
 
     z = dom
     old_x: dict[tuple[int, int, int], object] = {}
@@ -135,7 +136,7 @@ def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
             break
     ok, witness = check_initial(game, z, sem)
     return Solution(ok, z, sem, iterates, not stopped, None if ok else witness, rounds,
-                    time.perf_counter() - t0, {"cpre_calls": cpre_calls})
+                    time.perf_counter() - t0, {"cpre_calls": cpre_calls, "clusters": pre.clusters})
 
 
 def _last_key(old_x: dict, j: int, i: int):

@@ -1,0 +1,55 @@
+"""The controllable predecessor with a partitioned transition relation.
+
+    cpre(T) = forall x'. ( rho_e -> exists y'. ( rho_s & T ) )
+
+`rho_s` is kept as the list of the system's safety conjuncts, greedily merged
+into clusters of bounded BDD size, and the next-output bits are quantified
+*early*: each bit right after the last cluster that mentions it (the
+"early quantification" of Burch, Clarke and Long, "Symbolic model checking
+with partitioned transition relations", VLSI 1991).  With one cluster this is
+CUDD's monolithic and-exists, which is what Slugs does.
+"""
+from __future__ import annotations
+
+from specc.compiler import Game
+
+__all__ = ["ControllablePre"]
+
+
+class ControllablePre:
+    def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000):
+        b = self.bdd = game.bdd
+        self.rho_e = game.rho_env
+        self.xp = game.xp
+        yp = set(game.yp)
+        if partitioned:
+            clusters = []
+            cur = b.true
+            for c in game.sys_safety:
+                merged = cur & c
+                if cur != b.true and merged.dag_size > cluster_limit:
+                    clusters.append(cur)
+                    cur = c
+                else:
+                    cur = merged
+            clusters.append(cur)
+        else:
+            clusters = [game.rho_sys]
+        last: dict[str, int] = {}
+        for k, c in enumerate(clusters):
+            for v in b.support(c) & yp:
+                last[v] = k
+        self.early = yp - set(last)  # bits no conjunct mentions
+        self.schedule = [(c, {v for v, k in last.items() if k == i})
+                         for i, c in enumerate(clusters)]
+
+    @property
+    def clusters(self) -> int:
+        return len(self.schedule)
+
+    def __call__(self, target):
+        b = self.bdd
+        r = b.exist(self.early, target)
+        for cluster, qvars in self.schedule:
+            r = b.and_exists(r, cluster, qvars)
+        return b.forall(self.xp, r | ~self.rho_e)
