@@ -105,7 +105,13 @@ def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
                     key = (j, r, i)
                     x = b.true
                     if recycle and old_x:
-                        x = old_x.get(key) or old_x.get(_last_key(old_x, j, i)) or b.true
+                        # nu X from its value in the previous round (same j, r, i, or the
+                        # last r reached then): a post-fixpoint above the new one
+                        prev = old_x.get(key)
+                        if prev is None:
+                            prev = old_x.get(_last_key(old_x, j, i))
+                        if prev is not None:
+                            x = prev
                     while True:
                         # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
                         x_new = pre(start | (nj & prime(x))) & dom
