@@ -85,6 +85,7 @@ class _Elaborator:
         self.tss: dict[str, _TS] = {}
         self.decl_loc: dict[str, Location] = {}
         self.props: list[Property] = []
+        self.prop_names: dict[str, Location] = {}
         self.warnings: list[Diagnostic] = []
         self.expanding: list[str] = []  # defines being expanded (cycle detection)
         self.unnamed = 0
@@ -147,22 +148,27 @@ class _Elaborator:
                 raise TypeError(item)
 
     def _check_binder(self, name: str, loc: Location, scope) -> None:
-        if name in scope or name in self.consts or name in self.vars or name in self.arrays:
+        if (name in scope or name in self.consts or name in self.vars or name in self.arrays
+                or name in self.defines or name in self.enum_lits or name in self.tss):
             raise SpeccNameError(f"the bound variable `{name}` hides a declared name; rename it", loc)
 
     def const_decl(self, d: A.ConstDecl, scope) -> None:
         if scope:
             raise SpeccNameError("`const` is not allowed inside a `forall` block", d.loc)
         self._declare_name(d.name, d.loc, "constant")
-        if d.name in self.overrides:
-            self.used_overrides.add(d.name)
-            self.consts[d.name] = self.overrides[d.name]
-            return
         node, typ = self.expr(d.value, scope, False)
         if not isinstance(node, (ir.IConst, ir.BConst)):
             raise SpeccTypeError(f"the value of constant `{d.name}` must be computable at compile "
                                  "time (numbers, other constants, + - * / %)", d.value.loc)
-        self.consts[d.name] = node.value
+        value = node.value
+        if d.name in self.overrides:
+            self.used_overrides.add(d.name)
+            value = self.overrides[d.name]
+            if isinstance(value, bool) != isinstance(node.value, bool):
+                want = "true or false" if isinstance(node.value, bool) else "an integer"
+                raise SpeccUsageError(f"-D {d.name}={str(value).lower()}: `{d.name}` is declared "
+                                      f"at line {d.loc.line} as {want}")
+        self.consts[d.name] = value
 
     def vtype(self, t: A.VarType, scope) -> tuple[str, int, int, tuple[str, ...]]:
         if isinstance(t, A.TBool):
@@ -215,6 +221,11 @@ class _Elaborator:
             name = f"{p.kind} at line {p.loc.line}{suffix}"
         else:
             name = p.name + suffix
+            if name in self.prop_names:
+                prev = self.prop_names[name]
+                raise SpeccNameError(f"a property named `{name}` already exists (at line "
+                                     f"{prev.line}); property names must be unique", p.loc)
+            self.prop_names[name] = p.loc
         node, typ = self.expr(p.body, scope, False)
         self._want(typ, BOOL, p.body, "an assumption or guarantee")
         self.props.append(Property(p.kind, name, node, p.loc, p.init))
@@ -459,7 +470,7 @@ class _Elaborator:
             self._want(lt, INT, e.left, f"the operands of `{op}`")
             self._want(rt, INT, e.right, f"the operands of `{op}`")
             return self._arith(op, l, r, e), INT
-        return self._compare(op, l, lt, r, rt, e), BOOL
+        return self._compare(op, l, lt, r, rt, e, scope), BOOL
 
     def _arith(self, op, l, r, e):
         if op == "+":
@@ -494,7 +505,7 @@ class _Elaborator:
                                  "of its enumeration", e_side.loc)
         return node, typ
 
-    def _compare(self, op, l, lt, r, rt, e):
+    def _compare(self, op, l, lt, r, rt, e, scope=None):
         if isinstance(lt, tuple) and lt[0] == "lit" and isinstance(rt, tuple) and rt[0] == "lit":
             if op not in ("=", "!="):
                 raise SpeccTypeError("enumeration values can only be compared with = and !=", e.loc)
@@ -515,7 +526,19 @@ class _Elaborator:
             return ir.mk_cmp(op, l, r, e.loc)
         self._want(lt, INT, e.left, f"the operands of `{op}`")
         self._want(rt, INT, e.right, f"the operands of `{op}`")
-        return ir.mk_cmp(op, l, r, e.loc)
+        return self._folded_cmp(op, l, r, e, scope)
+
+    def _folded_cmp(self, op, l, r, e, scope):
+        res = ir.mk_cmp(op, l, r, e.loc)
+        # a comparison the ranges decide is usually a typo (`x = 3` for x : 0..2); inside a
+        # quantifier or a define it is the normal edge case of an expansion, so stay quiet
+        if (isinstance(res, ir.BConst) and not scope
+                and not (isinstance(l, ir.IConst) and isinstance(r, ir.IConst))):
+            (a, b), (c, d) = ir.interval(l), ir.interval(r)
+            self.warnings.append(Diagnostic(
+                f"`{_text(e)}` is always {'true' if res.value else 'false'}: the left side ranges "
+                f"over {a}..{b} and the right side over {c}..{d}", e.loc))
+        return res
 
     def _e_InRange(self, e, scope, nxt):
         node, typ = self.expr(e.expr, scope, nxt)
@@ -530,7 +553,7 @@ class _Elaborator:
         for m in e.members:
             mn, mt = self.expr(m, scope, nxt)
             parts.append(self._compare("=", node, typ, mn, mt,
-                                       A.Binary("=", e.expr, m, m.loc)))
+                                       A.Binary("=", e.expr, m, m.loc), scope))
         return ir.mk_or(parts, e.loc), BOOL
 
     def _e_Temporal(self, e, scope, nxt):

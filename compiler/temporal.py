@@ -174,8 +174,10 @@ class _Classifier:
                                  "translation; weaken it to `G F ...` or strengthen it to "
                                  "`G ...`", f.loc)
             if not _is_state(q):
-                raise self.error(f"`F` of a formula with `{_describe(q)}` or next values is not a "
-                                 "supported pattern; `F p` needs a state formula p", q.loc)
+                what = (f"the temporal operator `{_describe(q)}`" if ir.has_temporal(q)
+                        else "next values")
+                raise self.error(f"`F p` is translated only for a state formula p; this one has "
+                                 f"{what}", q.loc)
             m = self._monitor(side, p, "ev")
             self.add(p, side, "init", ir.mk_not(m), m.name)
             self.add(p, side, "safety", ir.mk_iff(ir.shift_next(m), ir.mk_or([m, q])), m.name)
@@ -204,7 +206,7 @@ class _Classifier:
             self.add(p, side, "safety", ir.mk_implies(first, ir.shift_next(q)), first.name)
             return
         bad = next(x for x in ir.walk(f) if isinstance(x, (ir.Temp, ir.TempBin)))
-        raise self.error(f"not GR(1): `{_describe(bad)}` appears under a Boolean operator at the "
+        raise self.error(f"`{_describe(bad)}` appears under a Boolean operator at the "
                          "top of the property; GR(1) properties are conjunctions of an initial "
                          "condition, `G` safety, `G F` justice and the patterns F p, G(p -> F q), "
                          "p U q, p W q", bad.loc)
@@ -227,6 +229,10 @@ class _Classifier:
         if isinstance(g, ir.Or) and any(isinstance(a, ir.Temp) and a.op == "F" for a in g.args):
             fs = [a for a in g.args if isinstance(a, ir.Temp) and a.op == "F"]
             rest = [a for a in g.args if a not in fs]
+            if len(fs) > 1:
+                raise self.error("a disjunction of eventualities (`F p | F q` under `G`) is not "
+                                 "GR(1); write one response `G (p -> F q)` per eventuality, or "
+                                 "`G F (p | q)`", fs[1].loc)
             if len(fs) == 1 and all(_is_state(a) for a in rest) and _is_state(fs[0].arg):
                 trigger = ir.mk_not(ir.mk_or(rest))
                 q = fs[0].arg

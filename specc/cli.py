@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from typing import Sequence
@@ -60,17 +61,21 @@ def _build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _defines(items: Sequence[str]) -> dict[str, int]:
+def _defines(items: Sequence[str]) -> dict[str, int | bool]:
     out = {}
     for item in items:
         name, eq, value = item.partition("=")
         name = name.strip()
         if not eq or not name.isidentifier():
             raise SpeccUsageError(f"-D {item!r}: expected NAME=VALUE, e.g. -D N=4")
+        v = value.strip()
+        if v in ("true", "false"):
+            out[name] = v == "true"
+            continue
         try:
-            out[name] = int(value.strip())
+            out[name] = int(v)
         except ValueError:
-            raise SpeccUsageError(f"-D {item!r}: the value must be an integer") from None
+            raise SpeccUsageError(f"-D {item!r}: the value must be an integer, true or false") from None
     return out
 
 
@@ -163,6 +168,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RecursionError:
         print("specc: error: the spec is nested too deeply to process", file=sys.stderr)
         return EXIT_INVALID
+    except BrokenPipeError:  # `specc check ... | head`: the reader left; not an error of ours
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 141  # the shell convention for SIGPIPE (128 + 13)
     except KeyboardInterrupt:
         print("specc: interrupted", file=sys.stderr)
         return 130
