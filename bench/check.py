@@ -26,15 +26,18 @@ HSR = ROOT / "examples" / "hsr_delivery.gr1"
 
 
 def hsr_family(quick: bool) -> list[tuple[str, dict[str, int]]]:
-    """(label, -D overrides) for the HSR family: positions and backlog resolution."""
-    consts = compile_spec(parse(HSR.read_text(), str(HSR)), check_ranges=False).spec.consts
+    """(label, -D overrides) for the HSR family: positions 0..N and backlog resolution.
+
+    Resolution s multiplies every backlog constant by s (BL_MAX = 30 s, one unit
+    = 3.3/s %), so the same behaviour is modelled with finer backlog steps.
+    """
     rows = []
-    if "N" in consts:
-        for n in ((4, 6) if quick else (4, 6, 8, 12, 16)):
-            rows.append((f"hsr N={n}", {"N": n}))
-    if "SCALE" in consts:
-        for s in ((1, 2) if quick else (1, 2, 3, 4)):
-            rows.append((f"hsr backlog x{s}", {"SCALE": s}))
+    for n in ((4, 6) if quick else (4, 5, 6, 8, 12, 16)):
+        rows.append((f"hsr N={n}", {"N": n}))
+    base = {"BL_MAX": 30, "BL_SAFE": 26, "DELTA": 15, "V1_MAX": 2, "V2_MAX": 5,
+            "BL_INIT_LO": 9, "BL_INIT_HI": 26}
+    for s in ((2,) if quick else (2, 4, 8)):
+        rows.append((f"hsr backlog x{s}", {k: v * s for k, v in base.items()}))
     return rows
 
 
@@ -49,12 +52,16 @@ def measure(text: str, name: str, defines: dict, backend: str, repeat: int) -> d
         t2 = time.perf_counter()
         sol = solve(game)
         t3 = time.perf_counter()
-        base = solve(game, partitioned=False, recycle=False)
+        # the baseline gets a fresh manager: a second solve in the same one would profit
+        # from the variable order CUDD found during the first
+        other = compile_spec(spec, defines=defines, backend=backend, check_ranges=False)
         t4 = time.perf_counter()
-        if base.realizable != sol.realizable or base.winning != sol.winning:
+        base = solve(other, partitioned=False, recycle=False, skip_trivial=False)
+        t5 = time.perf_counter()
+        if base.realizable != sol.realizable:
             raise SystemExit(f"{name}: baseline and default fixpoints disagree")
         for k, v in (("parse", t1 - t0), ("compile", t2 - t1), ("fixpoint", t3 - t2),
-                     ("baseline", t4 - t3)):
+                     ("baseline", t5 - t4)):
             best[k] = min(best.get(k, v), v)
         shape = game.shape()
         out = {"bits": shape["env"]["bits"] + shape["sys"]["bits"],

@@ -16,7 +16,8 @@ what a memoryful strategy needs (rank r toward goal j, and the X-set that holds
 while env goal i is not met).
 
 Options: `partitioned` keeps the system's safety as clusters with early
-quantification (`cpre.py`), `recycle` starts each nu X from its value in the previous Z round
+quantification (`cpre.py`), `skip_trivial` computes nu X with one cpre when
+the environment goal is `true` (X then does not occur), `recycle` starts each nu X from its value in the previous Z round
 (sound because Z and the Y-iterates only shrink), `early_stop` ends as soon
 as the initial condition fails for the current Z (a superset of the winning
 region, so it fails for the winning region too).
@@ -66,8 +67,8 @@ def cpre(game: Game, target, *, rho_e=None, rho_s=None):
 
 
 def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
-          early_stop: bool = False, keep_iterates: bool = True,
-          partitioned: bool = True) -> Solution:
+          early_stop: bool = False, keep_iterates: bool = True, partitioned: bool = True,
+          skip_trivial: bool = True) -> Solution:
     """Decide realizability; return the winning region and the kept iterates."""
     t0 = time.perf_counter()
     sem = canonical_semantics(init)
@@ -112,7 +113,11 @@ def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
                             prev = old_x.get(_last_key(old_x, j, i))
                         if prev is not None:
                             x = prev
-                    while True:
+                    if skip_trivial and nj == b.false:
+                        # no env goal (J^e_i = true): X does not occur, nu X is one cpre
+                        x = pre(start) & dom
+                        cpre_calls += 1
+                    while not (skip_trivial and nj == b.false):
                         # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
                         x_new = pre(start | (nj & prime(x))) & dom
                         cpre_calls += 1
