@@ -88,6 +88,11 @@ class _Elaborator:
         self.prop_names: dict[str, Location] = {}
         self.warnings: list[Diagnostic] = []
         self.expanding: list[str] = []  # defines being expanded (cycle detection)
+        # a parameterless define means the same at every use (its body is elaborated in an
+        # empty scope), so it is elaborated once per `nxt` and its IR shared: imported Slugs
+        # memory buffers nest defines that recall each other, and expanding them anew at
+        # each use would take exponential time
+        self.expanded: dict[tuple[str, bool], tuple] = {}
         self.unnamed = 0
 
     # ---- errors -------------------------------------------------------------
@@ -432,6 +437,8 @@ class _Elaborator:
         if d.name in self.expanding:
             cycle = " -> ".join(self.expanding[self.expanding.index(d.name):] + [d.name])
             raise SpeccNameError(f"define `{d.name}` refers to itself ({cycle})", e.loc)
+        if not d.params and (d.name, nxt) in self.expanded:
+            return self.expanded[d.name, nxt]
         # arguments are elaborated where they are written, the body where it is declared
         inner = {p: self.expr(a, scope, False) for p, a in zip(d.params, args)}
         self.expanding.append(d.name)
@@ -439,6 +446,8 @@ class _Elaborator:
             node, typ = self.expr(d.body, inner, nxt)
         finally:
             self.expanding.pop()
+        if not d.params:
+            self.expanded[d.name, nxt] = (node, typ)
         return node, typ
 
     def _e_Next(self, e, scope, nxt):

@@ -135,6 +135,38 @@ class Mul:
 Formula = Union[BConst, BVar, Not, And, Or, Xor, Iff, Cmp, Temp, TempBin]
 Term = Union[IConst, IVar, Add, Mul]
 
+
+def _cache_hash(cls):
+    """Memoise the structural hash of a composite node.
+
+    Formulas may be DAGs: the elaborator shares the IR of a parameterless `define`
+    among its uses (imported Slugs memory buffers recall subformulas many times).
+    The bit-blaster caches by formula, and a dataclass hash recomputed through the
+    whole DAG at every lookup would take exponential time.  Pickled nodes drop the
+    memo (string hashes differ between processes).
+    """
+    structural = cls.__hash__
+
+    def __hash__(self):
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = structural(self)
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_hash", None)
+        return state
+
+    cls.__hash__ = __hash__
+    cls.__getstate__ = __getstate__
+    return cls
+
+
+for _cls in (Not, And, Or, Xor, Iff, Cmp, Temp, TempBin, Add, Mul):
+    _cache_hash(_cls)
+
 TRUE = BConst(True)
 FALSE = BConst(False)
 
@@ -265,10 +297,15 @@ def children(n) -> tuple:
 
 
 def walk(n) -> Iterator:
-    """All nodes of `n`, pre-order."""
+    """All nodes of `n`, pre-order; a subformula shared by several parents (a formula
+    may be a DAG: see `_cache_hash`) is visited once."""
     stack = [n]
+    seen: set[int] = set()
     while stack:
         x = stack.pop()
+        if id(x) in seen:
+            continue
+        seen.add(id(x))
         yield x
         stack.extend(reversed(children(x)))
 
