@@ -1,6 +1,7 @@
 """The `specc` command line.
 
-    specc check FILE [-D NAME=VALUE ...] [--init SEMANTICS] [--backend cudd|autoref] [--json]
+    specc check FILE [--from gr1|structuredslugs|slugsin] [-D NAME=VALUE ...] [--init SEMANTICS]
+                [--backend cudd|autoref] [--json]
 
 Exit status: 0 realizable, 1 unrealizable, 2 invalid input or usage, 3 an
 internal error (a bug in specc: please report it).  Only this module prints;
@@ -18,7 +19,8 @@ from typing import Sequence
 
 from specc import __version__
 from specc.compiler import compile_spec
-from specc.lang import SpeccError, SpeccUsageError, parse
+from specc.lang import SpeccError, SpeccUsageError
+from specc.lang.slugs import FORMATS, format_for, parse_as
 from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve
 
 __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
@@ -49,6 +51,9 @@ def _build_parser() -> argparse.ArgumentParser:
     sub.required = True
     c = sub.add_parser("check", help="decide whether a controller exists (realizability)")
     c.add_argument("file", metavar="FILE", help="a .gr1 spec, or - for standard input")
+    c.add_argument("--from", dest="fmt", choices=FORMATS, default=None, metavar="FORMAT",
+                   help="input format: " + ", ".join(FORMATS) + " (default: by extension, "
+                   ".structuredslugs and .slugsin as Slugs' formats, anything else as .gr1)")
     c.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME=VALUE",
                    help="override a `const` of the spec (repeatable)")
     c.add_argument("--init", default="forall-exists", metavar="SEMANTICS",
@@ -100,8 +105,9 @@ def _check(args) -> int:
     sem = canonical_semantics(args.init)
     defines = _defines(args.defines)
     text, name = _read(args.file)
+    fmt = args.fmt or format_for(args.file)
     t0 = time.perf_counter()
-    spec = parse(text, name)
+    spec = parse_as(fmt, text, name)
     t1 = time.perf_counter()
     game = compile_spec(spec, defines=defines, backend=args.backend)
     t2 = time.perf_counter()
@@ -113,7 +119,8 @@ def _check(args) -> int:
     shape = game.shape()
     if args.json:
         out = {
-            "file": name, "realizable": sol.realizable, "time_s": round(t3 - t0, 6),
+            "file": name, "format": fmt, "realizable": sol.realizable,
+            "time_s": round(t3 - t0, 6),
             "timings_s": {k: round(v, 6) for k, v in timings.items()},
             "backend": args.backend, "init_semantics": sem, "variables": _variables(game),
             "shape": shape, "z_rounds": sol.z_rounds,
@@ -124,7 +131,7 @@ def _check(args) -> int:
         print(json.dumps(out, sort_keys=True))
     else:
         e, s = shape["env"], shape["sys"]
-        print(f"spec      {name}")
+        print(f"spec      {name}" + ("" if fmt == "gr1" else f" ({fmt})"))
         print(f"inputs    {e['variables']} variables, {e['bits']} bits   "
               f"(init {e['init']}, safety {e['safety']}, justice {e['justice']})")
         print(f"outputs   {s['variables']} variables, {s['bits']} bits   "

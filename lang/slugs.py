@@ -1,0 +1,59 @@
+"""Reading specs in the formats of other GR(1) tools: one entry point for the CLI and the API.
+
+    parse_as(fmt, text, file) -> ast.Spec      fmt: "gr1", "structuredslugs" or "slugsin"
+    format_for(path) -> fmt                    the default format of a file, by extension
+
+The importers themselves are `specc.lang.structuredslugs` and
+`specc.lang.slugsin`; both produce the `.gr1` AST, so compiling and solving an
+imported spec is the same pipeline as for `.gr1` text.  docs/formats.md says
+what each Slugs construct becomes and which are not supported.
+"""
+from __future__ import annotations
+
+import re
+
+from . import ast as A
+from .errors import SpeccSyntaxError, SpeccUsageError
+from .parser import parse
+from .slugsin import SpeccUnsupportedError, parse_slugsin
+from .structuredslugs import parse_structuredslugs
+
+__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "parse_slugsin",
+           "parse_structuredslugs", "SpeccUnsupportedError"]
+
+FORMATS = ("gr1", "structuredslugs", "slugsin")
+
+# `.structureslugs` is how one of Slugs' own examples misspells the extension
+EXTENSIONS = {".structuredslugs": "structuredslugs", ".structureslugs": "structuredslugs",
+              ".slugsin": "slugsin"}
+
+_PARSERS = {"gr1": parse, "structuredslugs": parse_structuredslugs, "slugsin": parse_slugsin}
+
+
+def format_for(path: str) -> str:
+    """The format a file is read in by default: by its extension, `.gr1` otherwise."""
+    lower = path.lower()
+    for ext, fmt in EXTENSIONS.items():
+        if lower.endswith(ext):
+            return fmt
+    return "gr1"
+
+
+def parse_as(fmt: str, text: str, file: str = "<input>") -> A.Spec:
+    """Parse `text` in the format `fmt` into the `.gr1` AST."""
+    reader = _PARSERS.get(fmt)
+    if reader is None:
+        raise SpeccUsageError(f"unknown input format {fmt!r}; choose one of: "
+                              + ", ".join(FORMATS))
+    try:
+        return reader(text, file)
+    except SpeccSyntaxError as e:
+        if fmt == "gr1" and _SLUGS_HEADER.search(text):
+            e.message += ("; this looks like a Slugs file: read it with `--from slugsin` "
+                          "(prefix formulas) or `--from structuredslugs` (infix formulas)")
+            e.args = (e.message,)
+        raise
+
+
+_SLUGS_HEADER = re.compile(r"^\s*\[(INPUT|OUTPUT|ENV_INIT|SYS_INIT|ENV_TRANS|SYS_TRANS|"
+                           r"ENV_LIVENESS|SYS_LIVENESS)\]\s*$", re.M)
