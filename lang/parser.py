@@ -11,7 +11,7 @@ from __future__ import annotations
 from functools import lru_cache
 from importlib import resources
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
                              UnexpectedToken, VisitError)
 
@@ -311,6 +311,30 @@ def _one_of(words: list[str]) -> str:
     return "one of " + ", ".join(words)
 
 
+# Deeper nesting is refused with a located error: the transformer and the compiler
+# passes recurse over the tree and would overflow Python's stack (real specs nest
+# about 10 levels; a chain `a & b & ...` of n operands nests n levels).
+MAX_NESTING = 200
+
+
+def _too_deep(loc: Location, text: str) -> SpeccSyntaxError:
+    return SpeccSyntaxError(f"this expression nests more than {MAX_NESTING} levels deep, more "
+                            "than specc handles; split it into several properties or use "
+                            "`forall`/`exists`", loc, source=text)
+
+
+def _check_nesting(tree: Tree, text: str, file: str) -> None:
+    stack = [(tree, 0)]
+    while stack:  # iterative (the check itself must not recurse), leftmost node first
+        node, depth = stack.pop()
+        if depth > MAX_NESTING:
+            m = node.meta
+            loc = (Location(file) if getattr(m, "empty", True)
+                   else Location(file, m.line, m.column, m.end_line, m.end_column))
+            raise _too_deep(loc, text)
+        stack.extend((c, depth + 1) for c in reversed(node.children) if isinstance(c, Tree))
+
+
 def parse(text: str, file: str = "<input>") -> A.Spec:
     """Parse `.gr1` source text; raise `SpeccSyntaxError` with a location on bad input."""
     if not isinstance(text, str):
@@ -319,11 +343,16 @@ def parse(text: str, file: str = "<input>") -> A.Spec:
         tree = lark_parser().parse(text)
     except UnexpectedInput as e:
         raise _syntax_error(e, text, file) from None
+    _check_nesting(tree, text, file)
     try:
         items = _Build(file).transform(tree)
     except VisitError as e:  # lark wraps what the transformer raises
         inner = e.orig_exc
         if isinstance(inner, SpeccError):
             raise inner.with_source(text) from None
+        if isinstance(inner, RecursionError):  # the caller's stack was already deep
+            raise _too_deep(Location(file, 1, 1), text) from None
         raise
+    except RecursionError:
+        raise _too_deep(Location(file, 1, 1), text) from None
     return A.Spec(tuple(items), file=file, source=text)
