@@ -111,7 +111,19 @@ class _Elaborator:
         names += list(self.defines) + list(self.enum_lits) + list(self.tss)
         return names
 
-    def _undeclared(self, name: str, loc: Location, scope) -> SpeccNameError:
+    def _kind_of(self, name: str, scope) -> str | None:
+        for table, what in ((scope, "a bound variable or parameter"), (self.consts, "a constant"),
+                            (self.arrays, "an array"), (self.tss, "a transition system"),
+                            (self.vars, "a variable"), (self.defines, "a define"),
+                            (self.enum_lits, "an enumeration value")):
+            if name in table:
+                return what
+        return None
+
+    def _undeclared(self, name: str, loc: Location, scope, use: str | None = None):
+        what = self._kind_of(name, scope)
+        if what is not None and use is not None:  # declared, but not something `use` applies to
+            return SpeccTypeError(f"`{name}` is {what}; {use}", loc)
         close = difflib.get_close_matches(name, self._known_names(scope), n=3)
         hint = f"; did you mean {', '.join(f'`{c}`' for c in close)}?" if close else ""
         return SpeccNameError(f"undeclared name `{name}`{hint}", loc)
@@ -384,7 +396,8 @@ class _Elaborator:
             if e.base in self.vars or e.base in self.consts:
                 raise SpeccTypeError(f"`{e.base}` is not a transition system; `.` names the edge "
                                      "labels of one", e.loc)
-            raise self._undeclared(e.base, e.loc, scope)
+            raise self._undeclared(e.base, e.loc, scope,
+                                   "`.` names the edge labels of a transition system")
         if e.member not in ts.labels:
             known = ", ".join(sorted(ts.labels)) or "none"
             raise SpeccNameError(f"transition system `{e.base}` has no edge labelled "
@@ -407,7 +420,7 @@ class _Elaborator:
         if arr is None:
             if base.id in self.vars or base.id in self.consts or base.id in scope:
                 raise SpeccTypeError(f"`{base.id}` is not an array and cannot be indexed", e.loc)
-            raise self._undeclared(base.id, base.loc, scope)
+            raise self._undeclared(base.id, base.loc, scope, "only arrays can be indexed")
         if len(chain) != len(arr.dims):
             raise SpeccTypeError(f"`{base.id}` has {len(arr.dims)} dimension(s) but is indexed "
                                  f"with {len(chain)}", e.loc)
@@ -427,7 +440,8 @@ class _Elaborator:
     def _e_Call(self, e, scope, nxt):
         d = self.defines.get(e.name)
         if d is None:
-            raise self._undeclared(e.name, e.loc, scope)
+            raise self._undeclared(e.name, e.loc, scope,
+                                   "only a define with parameters can be applied to arguments")
         return self._expand(d, e.args, e, scope, nxt)
 
     def _expand(self, d: A.DefineDecl, args, e, scope, nxt):
