@@ -94,6 +94,7 @@ class _Elaborator:
         # each use would take exponential time
         self.expanded: dict[tuple[str, bool], tuple] = {}
         self.unnamed = 0
+        self.current: A.Item | None = None  # the item being elaborated, for located errors
 
     # ---- errors -------------------------------------------------------------
     def _declare_name(self, name: str, loc: Location, what: str) -> None:
@@ -141,6 +142,7 @@ class _Elaborator:
 
     def items(self, items, scope: dict, suffix: str) -> None:
         for item in items:
+            self.current = item
             if isinstance(item, A.ConstDecl):
                 self.const_decl(item, scope)
             elif isinstance(item, A.VarDecl):
@@ -679,8 +681,15 @@ def _text(e: A.Expr) -> str:
 
 def elaborate(spec: A.Spec, overrides: dict[str, int] | None = None) -> Model:
     """Elaborate a parsed spec into the IR `Model`; raise `SpeccError`s on bad input."""
+    el = _Elaborator(spec, overrides or {})
     try:
-        return _Elaborator(spec, overrides or {}).run()
+        return el.run()
+    except RecursionError:  # defines expanding into defines hundreds of levels deep
+        loc = el.current.loc if el.current is not None else None
+        raise SpeccRangeError("this item nests too deeply to elaborate (defines that expand into "
+                              "one another hundreds of levels deep, or very long chains of "
+                              "operators); split it into smaller defines or properties", loc,
+                              source=spec.source) from None
     except Exception as e:  # attach the source so that the error shows the line
         if hasattr(e, "with_source"):
             e.with_source(spec.source)
