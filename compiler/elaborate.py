@@ -29,6 +29,7 @@ from .symbols import Variable
 __all__ = ["Model", "Property", "elaborate"]
 
 BOOL, INT = "bool", "int"
+_MAX_DEAD_SHOWN = 10  # states without an outgoing edge named one by one in warnings
 
 
 @dataclass(frozen=True)
@@ -276,14 +277,26 @@ class _Elaborator:
         self.props.append(Property(side, f"{d.name}.edges",
                                    ir.Temp("G", ir.mk_or([f for *_, f, _l in edges], d.loc), d.loc),
                                    d.loc, False, "ts-edges"))
-        sources = {src for _l, src, _f, _loc in edges}
-        dead = [v for v in range(lo, hi + 1) if v not in sources]
+        sources = {src for _l, src, _f, _loc in edges}  # all within lo..hi (_ts_state)
+        # name the first few dead states only: a state range like 0..1000000 must not be
+        # walked state by state, nor flood the user with warnings
+        dead, v = [], lo
+        while v <= hi and len(dead) < _MAX_DEAD_SHOWN:
+            if v not in sources:
+                dead.append(v)
+            v += 1
         who = "the environment" if d.owner == "env" else "the system"
         for v in dead:
             shown = values[v] if kind == "enum" else (bool(v) if kind == "bool" else v)
             self.warnings.append(Diagnostic(
                 f"state {str(shown).lower() if kind == 'bool' else shown} of transition system "
                 f"`{d.name}` has no outgoing edge: {who} cannot move once it is there", d.loc))
+        more = (hi - lo + 1) - len(sources) - len(dead)
+        if more > 0:
+            self.warnings.append(Diagnostic(
+                f"{more} more state{'s' if more > 1 else ''} of transition system `{d.name}` "
+                f"{'have' if more > 1 else 'has'} no outgoing edge: {who} cannot move once "
+                "it is there", d.loc))
         del cur, nxt
 
     def _ts_state(self, e: A.Expr, var: Variable, scope) -> int:
