@@ -11,7 +11,11 @@ import json
 import pathlib
 import time
 
+import itertools
+
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from specc.cli import main
 from specc.compiler import compile_spec
@@ -262,6 +266,70 @@ def test_slugsin_errors_are_located(text, line, col, fragment, cls):
     e = error_of(slugsin, text, cls)
     assert fragment in e.message, e.message
     at(e, line, col)
+
+
+@st.composite
+def _prefix(draw, depth=0, avail=None):
+    """A random slugsin formula over a, b, y (tokens); `avail`: elements of the buffer."""
+    kinds = ["var", "const"] + (["?"] if avail else [])
+    if depth < 4:
+        kinds += ["!", "&", "|", "^", "$"]
+    k = draw(st.sampled_from(kinds))
+    if k == "var":
+        return [draw(st.sampled_from(["a", "b", "y"]))]
+    if k == "const":
+        return [draw(st.sampled_from(["0", "1"]))]
+    if k == "?":
+        return ["?", str(draw(st.integers(0, avail - 1)))]
+    if k == "!":
+        return ["!"] + draw(_prefix(depth + 1, avail))
+    if k in "&|^":
+        return [k] + draw(_prefix(depth + 1, avail)) + draw(_prefix(depth + 1, avail))
+    n = draw(st.integers(1, 4))
+    out = ["$", str(n)]
+    for i in range(n):
+        out += draw(_prefix(depth + 1, i))
+    return out
+
+
+def _slugs_eval(tokens: list[str], env: dict[str, bool]) -> bool:
+    """Slugs' own reading of a prefix formula (parseBooleanFormulaRecurse), evaluated."""
+    it = iter(tokens)
+
+    def rec(memory):
+        t = next(it)
+        if t in ("&", "|", "^"):
+            x, y = rec(memory), rec(memory)
+            return {"&": x and y, "|": x or y, "^": x != y}[t]
+        if t == "!":
+            return not rec(memory)
+        if t in ("0", "1"):
+            return t == "1"
+        if t == "$":
+            fresh: list[bool] = []
+            for _ in range(int(next(it))):
+                fresh.append(rec(fresh))
+            return fresh[-1]
+        if t == "?":
+            return memory[int(next(it))]
+        return env[t]
+
+    return rec([])
+
+
+@settings(max_examples=150, derandomize=True, database=None, deadline=None)
+@given(_prefix())
+def test_slugsin_formulas_mean_what_slugs_reads(tokens):
+    game = compile_spec(slugsin("[INPUT]\na\nb\n[OUTPUT]\ny\n[SYS_INIT]\n"
+                                + " ".join(tokens) + "\n"))
+    bdd = game.bdd
+    for values in itertools.product([False, True], repeat=3):
+        env = dict(zip("aby", values))
+        cube = bdd.true
+        for name, v in env.items():
+            bit = bdd.var(f"{name}@0")
+            cube &= bit if v else ~bit
+        assert ((game.sys_init & cube) != bdd.false) == _slugs_eval(tokens, env), env
 
 
 def test_slugsin_liveness_may_read_next_outputs():
