@@ -72,6 +72,14 @@ class GR1Spec:
         return [v for v in self.variables if v.monitor]
 
 
+def _inside(loc: Location, outer: Location) -> bool:
+    """`loc` lies within the text span `outer` (a define or a `ts.label` expands text
+    written elsewhere)."""
+    return bool(loc.line and outer.line and outer.end_line
+                and (outer.line, outer.column) <= (loc.line, loc.column)
+                <= (outer.end_line, outer.end_column))
+
+
 def _is_state(f) -> bool:
     return not ir.has_temporal(f) and not ir.has_next(f)
 
@@ -248,6 +256,16 @@ class _Classifier:
         self.add(p, side, "safety", self.transition(g, p))
 
     # ---- type rules
+    @staticmethod
+    def _where(c: Constraint, name: str, nxt: bool | None) -> Location:
+        """Where constraint `c` reads variable `name` (its next value if `nxt`), if that is
+        inside the property's text; else the property."""
+        for x in ir.walk(c.formula):
+            if (isinstance(x, (ir.BVar, ir.IVar)) and x.name == name and nxt in (None, x.nxt)
+                    and _inside(x.loc, c.loc)):
+                return x.loc
+        return c.loc
+
     def check(self, c: Constraint) -> None:
         reads = ir.variables(c.formula)
         if c.side == "env" and c.part == "init":
@@ -256,14 +274,14 @@ class _Classifier:
                 raise SpeccTypeError(
                     f"an initial assumption may read only env variables; `{bad[0]}` is a system "
                     "variable (state the system's initial values with `guarantee init`)",
-                    c.loc, source=self.model.source)
+                    self._where(c, bad[0], None), source=self.model.source)
         if c.side == "env" and c.part == "safety":
             bad = sorted(n for n, nx in reads if nx and self.vars[n].owner == "sys")
             if bad:
                 raise SpeccTypeError(
                     f"an assumption may not read the next value of system variable `{bad[0]}`: "
                     "the environment moves first and cannot see the system's next move",
-                    c.loc, source=self.model.source)
+                    self._where(c, bad[0], True), source=self.model.source)
 
     def run(self) -> GR1Spec:
         for p in self.model.props:
