@@ -104,9 +104,13 @@ class _Classifier:
         self.out: list[Constraint] = []
         self.new_vars: list[Variable] = []
         self.nmon = 0
+        self.current: Property | None = None  # the property being classified
 
     # ---- helpers
     def error(self, msg: str, loc: Location) -> SpeccGR1Error:
+        p = self.current
+        if p is not None and p.loc.line and not _inside(loc, p.loc):  # text of a define or
+            loc = p.loc  # a ts label: point at the property that uses it
         return SpeccGR1Error(msg, loc, source=self.model.source)
 
     def _monitor(self, side: str, prop: Property, what: str) -> ir.BVar:
@@ -153,6 +157,7 @@ class _Classifier:
 
     # ---- the classification
     def prop(self, p: Property) -> None:
+        self.current = p
         side = "env" if p.kind == "assume" else "sys"
         f = p.formula
         if p.init:
