@@ -304,6 +304,8 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str) -> SpeccSyntaxError:
 
 
 def _one_of(words: list[str]) -> str:
+    # "a name", "a number" first: the list is cut after 8 words and they say the most
+    words = sorted(words, key=lambda w: (not w.startswith("a "), w))
     if len(words) == 1:
         return words[0]
     if len(words) > 8:
