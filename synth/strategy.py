@@ -1,0 +1,236 @@
+"""Strategy extraction: the GR(1) strategy of Piterman, Pnueli and Sa'ar as a Mealy machine.
+
+From the iterates of the converged fixpoint round (`gr1.py`), for each system
+goal j with Y-iterates Y^1 <= Y^2 <= ... and X-sets X[r][i] (computed from
+Y^r, Y^0 = false), a winning state s is assigned the lexicographically least
+(r, i) with s in X[r][i].  Its moves, in order of preference (Bloem et al.,
+JCSS 2012, section 5):
+
+    P1  rho_s & J^s_j & Z'            reach goal j; memory j := j + 1 (mod n)
+    P2  rho_s & (Y^r)'                 move to a lower rank toward goal j
+    P3  rho_s & !J^e_i & X[r][i]'     the environment withholds goal i: stay
+
+Any of these moves is sound; among them specc prefers, first, successors from
+which the environment still has a legal move (moving into a state where it has
+none also wins, but only because the environment can then not keep its
+promises), then P1 over P2 over P3.
+
+Along P2/P3 moves (r, i) never increases, so a play either reaches goal j or
+stays at one (r, i) with env goal i false forever (the environment then breaks
+an assumption).  The memory is the index of the goal pursued.
+
+`SymbolicStrategy` is the relation over (state, memory, next inputs, next
+outputs, next memory), made deterministic by fixing next-output bits one at a
+time (the preferred value of each bit comes from `seed`); `explicit` enumerates
+its reachable part into a networkx `DiGraph` with spec-level labels.
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+from specc.compiler import Game, Variable
+
+from .gr1 import Solution, solve
+from .initial import canonical_semantics
+
+__all__ = ["SymbolicStrategy", "extract", "explicit", "MEMORY"]
+
+MEMORY = "__goal"
+
+
+@dataclass
+class SymbolicStrategy:
+    game: Game
+    solution: Solution
+    memory: Variable  # the goal counter 0..n-1 (0 bits when n = 1)
+    relation: object  # BDD over x, y, mem, x', y', mem': deterministic in (y', mem')
+    init: object  # BDD over x, y, mem: the controller's initial states
+    seed: int = 0
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def mem_bits(self) -> list[str]:
+        return self.memory.bits
+
+    @property
+    def mem_next_bits(self) -> list[str]:
+        return self.memory.next_bits
+
+    def successors(self, state_bits: dict[str, bool]):
+        """The BDD over (x', y', mem') of the moves from a (state, memory) assignment."""
+        return self.game.bdd.bdd.let(state_bits, self.relation)
+
+
+def _mem_value(game: Game, mem: Variable, j: int, primed: bool):
+    u = game.bdd.true
+    for bit, on in mem.encode(j).items():
+        v = game.bdd.var(bit + "'" if primed else bit)
+        u &= v if on else ~v
+    return u
+
+
+def _first(b, options: list, quantify: list[str]):
+    """For each (state, x'), the moves of the first option that has one."""
+    out = b.false
+    taken = b.false
+    for opt in options:
+        out |= opt & ~taken
+        taken |= b.exist(quantify, opt)
+    return out
+
+
+def _determinize(game: Game, rel, bits: list[str], quantify: list[str], seed: int):
+    """Keep, for every (state, memory, x'), one assignment of `bits` (in order)."""
+    b = game.bdd
+    rng = random.Random(seed)
+    prefs = [bool(rng.getrandbits(1)) if seed else False for _ in bits]
+    for bit, pref in zip(bits, prefs):
+        lit = b.var(bit) if pref else ~b.var(bit)
+        with_pref = rel & lit
+        possible = b.exist(quantify, with_pref)
+        rel = (possible & with_pref) | (~possible & rel)
+    return rel
+
+
+def extract(game: Game, solution: Solution | None = None, *, seed: int = 0) -> SymbolicStrategy:
+    """Build the deterministic symbolic strategy of a realizable game."""
+    if solution is None or solution.iterates is None or not solution.complete:
+        solution = solve(game, init=solution.init_semantics if solution else "forall-exists",
+                         early_stop=False, keep_iterates=True)
+    if not solution.realizable:
+        raise ValueError("the game is unrealizable: there is no strategy to extract")
+    b = game.bdd
+    it = solution.iterates
+    z = solution.winning
+    n = len(game.sys_justice)
+    mem = Variable(MEMORY, "sys", "int", 0, n - 1, monitor=True)
+    order = []
+    for cur, nxt in zip(mem.bits, mem.next_bits):
+        order += [cur, nxt]
+    if order:
+        b.declare(order)
+    rho_s = game.rho_sys
+    rho_e = game.rho_env
+    je = [u for _n, u in game.env_justice]
+    js = [u for _n, u in game.sys_justice]
+    zp = game.prime(z)
+    yp, xp = game.yp, game.xp
+    # prefer successors from which the environment can still move: a move into a
+    # state where the environment has none wins too (it breaks its assumptions), but
+    # a controller that provokes that is useless on a robot
+    live = game.prime(b.exist(xp, rho_e))
+    mem_next = mem.next_bits
+    rel = b.false
+    for j in range(n):
+        stay = _mem_value(game, mem, j, True)
+        p1 = rho_s & js[j] & zp & _mem_value(game, mem, (j + 1) % n, True)
+        covered = b.false
+        for r, xs_r in enumerate(it.x[j]):
+            lower = game.prime(it.y[j][r - 1]) if r > 0 else b.false
+            for i, x in enumerate(xs_r):
+                new = x & ~covered
+                covered |= x
+                if new == b.false:
+                    continue
+                p2 = rho_s & lower & stay
+                p3 = rho_s & ~je[i] & game.prime(x) & stay
+                options = [p1 & live, p2 & live, p3 & live, p1, p2, p3]
+                rel |= _mem_value(game, mem, j, False) & new & _first(b, options, yp + mem_next)
+        # states of Z in no X-set cannot occur (Z is the union of the X-sets at the fixpoint)
+    rel &= rho_e
+    rel = _determinize(game, rel, yp, yp + mem.next_bits, seed)
+    init = _initial_states(game, solution, mem, seed)
+    return SymbolicStrategy(game, solution, mem, rel, init, seed)
+
+
+def _initial_states(game: Game, solution: Solution, mem: Variable, seed: int):
+    """The controller's initial (x, y, mem = 0), per the initial-condition reading."""
+    b = game.bdd
+    sem = canonical_semantics(solution.init_semantics)
+    z = solution.winning
+    te, ts = game.env_init, game.sys_init
+    start = _mem_value(game, mem, 0, False)
+    if sem == "forall-forall":
+        return te & ts & z & start
+    if sem == "forall-exists":
+        # every initial input; one initial output per input (the first in bit order)
+        cand = te & ts & z
+        det = _determinize(game, cand, game.y, game.y, seed)
+        return det & start
+    if sem == "exists-forall":
+        ok = b.forall(game.x, ~te | (ts & z)) & game.sys_dom
+        one = _determinize(game, ok, game.y, game.y, seed)
+        return te & one & start
+    cand = te & ts & z
+    one = _determinize(game, cand, game.x + game.y, game.x + game.y, seed)
+    return one & start
+
+
+def _key(game: Game, values: dict) -> tuple:
+    out = []
+    for v in game.variables:
+        x = values.get(v.name)
+        out.append((0, x) if isinstance(x, (bool, int)) else (1, str(x)))
+    return tuple(out)
+
+
+def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGraph:
+    """Enumerate the reachable Mealy machine.
+
+    Nodes are integers 0, 1, ... in breadth-first order from the initial states
+    (sorted by their values, so numbering is deterministic) with attributes
+    `state` (spec variable -> value, inputs and outputs), `goal` (memory) and
+    `initial`.  An edge u -> v means: in u, on the next inputs of v, the
+    controller outputs the outputs of v.  The graph attribute `dead_ends` lists
+    nodes where the environment has no legal move.
+    """
+    game = strategy.game
+    b = game.bdd
+    mem = strategy.memory
+    cur_bits = game.x + game.y + mem.bits
+    nxt_bits = game.xp + game.yp + mem.next_bits
+    to_cur = {n: c for c, n in zip(cur_bits, nxt_bits)}
+    g = nx.DiGraph(spec=game.spec.file, variables=[v.name for v in game.variables],
+                   inputs=[v.name for v in game.variables if v.owner == "env"],
+                   outputs=[v.name for v in game.variables if v.owner == "sys"])
+    ids: dict[tuple, int] = {}
+    queue: list[tuple[int, dict]] = []
+
+    def node(bits: dict, initial: bool) -> int:
+        values = game.decode(bits)
+        goal = mem.decode(bits) if mem.nbits else 0
+        key = (_key(game, values), goal)
+        nid = ids.get(key)
+        if nid is None:
+            nid = len(ids)
+            ids[key] = nid
+            g.add_node(nid, state=values, goal=goal, initial=initial)
+            queue.append((nid, bits))
+        elif initial:
+            g.nodes[nid]["initial"] = True
+        return nid
+
+    inits = [dict(a) for a in b.pick_iter(strategy.init, cur_bits)]
+    inits.sort(key=lambda a: (_key(game, game.decode(a)), mem.decode(a) if mem.nbits else 0))
+    for a in inits:
+        node(a, True)
+    dead = []
+    head = 0
+    while head < len(queue):
+        nid, bits = queue[head]
+        head += 1
+        if limit is not None and len(ids) > limit:
+            raise OverflowError(f"the strategy has more than {limit} reachable states")
+        succ = strategy.successors(bits)
+        moves = [{to_cur[k]: v for k, v in a.items()} for a in b.pick_iter(succ, nxt_bits)]
+        if not moves:
+            dead.append(nid)
+            continue
+        moves.sort(key=lambda a: (_key(game, game.decode(a)), mem.decode(a) if mem.nbits else 0))
+        for a in moves:
+            g.add_edge(nid, node(a, False))
+    g.graph["dead_ends"] = dead
+    return g
