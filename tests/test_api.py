@@ -10,10 +10,13 @@ PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.synth", "specc.runti
             "specc.planners"]
 FOLDERS = {"lang": "specc.lang", "compiler": "specc.compiler", "synth": "specc.synth",
            "runtime": "specc.runtime", "planners": "specc.planners"}
+# code generation lives in compiler/codegen/ but is the stage after synth (docs/design.md)
+CODEGEN = "specc.compiler.codegen"
 # which of our packages each stage may import (docs/design.md, docs/architecture.md)
 ALLOWED = {
     "specc.lang": set(),
     "specc.compiler": {"specc.lang"},
+    CODEGEN: {"specc.lang", "specc.compiler", "specc.synth"},
     "specc.synth": {"specc.compiler", "specc.lang"},
     "specc.runtime": set(),
     "specc.planners": set(),
@@ -41,12 +44,12 @@ def _imports(path: pathlib.Path) -> set[str]:
 
 @pytest.mark.parametrize("folder", sorted(FOLDERS))
 def test_import_arrows(folder):
-    pkg = FOLDERS[folder]
     for path in sorted((ROOT / folder).rglob("*.py")):
+        pkg = CODEGEN if "codegen" in path.relative_to(ROOT).parts else FOLDERS[folder]
         for imp in _imports(path):
             assert imp.split(".")[0] == "specc", f"{path}: imports top-level {imp!r}"
-            target = ".".join(imp.split(".")[:2])
-            if target == pkg:
+            target = ".".join(imp.split(".")[:3 if imp.startswith(CODEGEN) else 2])
+            if target == pkg or (pkg == CODEGEN and target == "specc.compiler"):
                 continue
             assert target in ALLOWED[pkg], f"{path.relative_to(ROOT)} imports {imp} ({pkg} may import {sorted(ALLOWED[pkg]) or 'nothing of ours'})"
 
