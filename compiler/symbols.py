@@ -12,6 +12,7 @@ the variable's owner.  Bit `i` of `x` is the BDD variable `x@i`, its next value
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from specc.lang.errors import Location
 
@@ -45,11 +46,11 @@ class Variable:
             return 1
         return (self.hi - self.lo).bit_length()
 
-    @property
+    @cached_property
     def bits(self) -> list[str]:
         return [bit_name(self.name, i) for i in range(self.nbits)]
 
-    @property
+    @cached_property
     def next_bits(self) -> list[str]:
         return [next_name(b) for b in self.bits]
 

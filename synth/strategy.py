@@ -169,14 +169,6 @@ def _initial_states(game: Game, solution: Solution, mem: Variable, seed: int):
     return one & start
 
 
-def _key(game: Game, values: dict) -> tuple:
-    out = []
-    for v in game.variables:
-        x = values.get(v.name)
-        out.append((0, x) if isinstance(x, (bool, int)) else (1, str(x)))
-    return tuple(out)
-
-
 def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGraph:
     """Enumerate the reachable Mealy machine.
 
@@ -199,24 +191,29 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGr
     ids: dict[tuple, int] = {}
     queue: list[tuple[int, dict]] = []
 
-    def node(bits: dict, initial: bool) -> int:
-        values = game.decode(bits)
-        goal = mem.decode(bits) if mem.nbits else 0
-        key = (_key(game, values), goal)
+    # sorting by the bits of each variable, most significant first, in declaration
+    # order sorts by value codes: deterministic, and cheap (no decoding per move)
+    order = [bit for v in game.variables for bit in reversed(v.bits)] + list(reversed(mem.bits))
+
+    def decoded(bits: dict) -> tuple:
+        return tuple(bits[k] for k in order), bits
+
+    def node(item: tuple, initial: bool) -> int:
+        key, bits = item
         nid = ids.get(key)
         if nid is None:
             nid = len(ids)
             ids[key] = nid
-            g.add_node(nid, state=values, goal=goal, initial=initial)
+            goal = mem.decode(bits) if mem.nbits else 0
+            g.add_node(nid, state=game.decode(bits), goal=goal, initial=initial)
             queue.append((nid, bits))
         elif initial:
             g.nodes[nid]["initial"] = True
         return nid
 
-    inits = [dict(a) for a in b.pick_iter(strategy.init, cur_bits)]
-    inits.sort(key=lambda a: (_key(game, game.decode(a)), mem.decode(a) if mem.nbits else 0))
-    for a in inits:
-        node(a, True)
+    for item in sorted((decoded(dict(a)) for a in b.pick_iter(strategy.init, cur_bits)),
+                       key=lambda t: t[0]):
+        node(item, True)
     dead = []
     head = 0
     while head < len(queue):
@@ -225,12 +222,13 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGr
         if limit is not None and len(ids) > limit:
             raise OverflowError(f"the strategy has more than {limit} reachable states")
         succ = strategy.successors(bits)
-        moves = [{to_cur[k]: v for k, v in a.items()} for a in b.pick_iter(succ, nxt_bits)]
+        moves = [decoded({to_cur[k]: v for k, v in a.items()})
+                 for a in b.pick_iter(succ, nxt_bits)]
         if not moves:
             dead.append(nid)
             continue
-        moves.sort(key=lambda a: (_key(game, game.decode(a)), mem.decode(a) if mem.nbits else 0))
-        for a in moves:
-            g.add_edge(nid, node(a, False))
+        moves.sort(key=lambda t: t[0])
+        for item in moves:
+            g.add_edge(nid, node(item, False))
     g.graph["dead_ends"] = dead
     return g
