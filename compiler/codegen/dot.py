@@ -1,0 +1,233 @@
+"""The strategy drawn with Graphviz: DOT source from the `graphviz` package, svg/png by `dot`.
+
+`to_dot(machine, game)` draws a machine from `explicit` or `minimize`:
+
+- a point `reset` with an edge to each initial node, labelled `inputs / outputs`
+  (what `reset(inputs)` answers);
+- one box per node: its id and goal (the memory), then, for an explicit machine,
+  its inputs, then its outputs;
+- one edge per move, labelled `inputs / outputs` in spec names: a Boolean as `x`
+  or `!x`, others as `x=v`; a minimised edge taken by several inputs lists them
+  as cubes (`BL∈3..5 O[2]`), one per line, merged exactly (a cube is a set of
+  valuations that is a product of value sets; variables any value is allowed for
+  are left out, `*` is every input).  The outputs are those of the target node.
+
+Monitor variables (`__...`) are left out of labels unless `show_monitors`.
+A machine with more than `max_nodes` nodes, or any machine when `group_by` is
+given, is drawn as a summary: one box per value of the variable `group_by`
+(default: the non-monitor variable the labels may show with the most values
+that occur, at most `max_nodes`, the first such in spec order), saying how many
+nodes it groups, and one edge per pair of groups with the number of moves.
+
+The source is deterministic (nodes, edges and labels in a fixed order) and
+starts with a comment naming specc's version and the spec's SHA-256, never a
+time.  `render(source, "svg")` runs the Graphviz `dot` program.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+from collections import defaultdict
+
+import graphviz
+import networkx as nx
+
+from specc.lang.errors import SpeccError
+from specc.compiler import Game, Variable
+
+from .slugs_json import stamp
+
+__all__ = ["to_dot", "render", "GraphvizNotFound", "FORMATS"]
+
+FORMATS = ("svg", "png", "pdf")
+
+
+class GraphvizNotFound(SpeccError, RuntimeError):
+    """The Graphviz `dot` program, needed to render svg/png, is not installed."""
+
+
+def _order(key: tuple) -> tuple:
+    return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
+
+
+def _literal(var: Variable, value) -> str:
+    if var.kind == "bool":
+        return var.name if value else "!" + var.name
+    return f"{var.name}={value}"
+
+
+def _valuation(variables: list[Variable], values: dict) -> str:
+    return " ".join(_literal(v, values[v.name]) for v in variables) or "*"
+
+
+def _value_set(var: Variable, values: frozenset) -> str:
+    dom = var.domain()
+    if var.kind == "int":
+        xs = sorted(values)
+        if xs == list(range(xs[0], xs[-1] + 1)):
+            return f"{var.name}∈{xs[0]}..{xs[-1]}"
+    return var.name + "∈{" + ",".join(str(x) for x in dom if x in values) + "}"
+
+
+def _cubes(variables: list[Variable], keys: list[tuple]) -> list[tuple]:
+    """An exact cover of the valuations `keys` by cubes (tuples of value sets).
+
+    Two cubes that agree on all variables but one are merged (their union is a
+    cube) until no pair merges; the cubes are then disjoint and cover `keys`.
+    """
+    cubes = [tuple(frozenset([x]) for x in k) for k in keys]
+    merged = True
+    while merged:
+        merged = False
+        for pos in range(len(variables)):
+            groups: dict = defaultdict(list)
+            for c in cubes:
+                groups[c[:pos] + c[pos + 1:]].append(c)
+            if any(len(g) > 1 for g in groups.values()):
+                merged = True
+                cubes = []
+                for rest, g in groups.items():
+                    union = frozenset().union(*(c[pos] for c in g))
+                    cubes.append(rest[:pos] + (union,) + rest[pos:])
+    return sorted(cubes, key=lambda c: [sorted(_order(tuple(s))) for s in c])
+
+
+def _cube_text(variables: list[Variable], cube: tuple) -> str:
+    parts = []
+    for v, vals in zip(variables, cube):
+        if len(vals) == v.size:
+            continue
+        parts.append(_literal(v, next(iter(vals))) if len(vals) == 1 else _value_set(v, vals))
+    return " ".join(parts) or "*"
+
+
+def _inputs_text(shown: list[Variable], dicts: list[dict]) -> str:
+    keys = sorted({tuple(d[v.name] for v in shown) for d in dicts}, key=_order)
+    if len(keys) == 1:
+        return _valuation(shown, dict(zip([v.name for v in shown], keys[0])))
+    return "\n".join(_cube_text(shown, c) for c in _cubes(shown, keys))
+
+
+def _stamp(game: Game) -> str:
+    st = stamp(game)
+    consts = ", ".join(f"{k}={v}" for k, v in st["consts"].items()) or "(none)"
+    return (f"specc {st['version']}: strategy of {st['spec']} (sha256 {st['sha256']}; "
+            f"consts {consts})")
+
+
+def to_dot(machine: nx.DiGraph, game: Game, *, group_by: str | None = None,
+           max_nodes: int = 200, show_monitors: bool = False) -> str:
+    """The DOT source of the strategy `machine` (from `explicit` or `minimize`)."""
+    if "inputs" not in machine.graph:
+        raise TypeError("not a strategy machine (build it with specc.synth.strategy.explicit)")
+    minimized = bool(machine.graph.get("minimized"))
+
+    def shown(names):
+        vs = [game.var(n) for n in names]
+        return [v for v in vs if show_monitors or not v.name.startswith("__")]
+
+    inputs, outputs = shown(machine.graph["inputs"]), shown(machine.graph["outputs"])
+    if group_by is not None or machine.number_of_nodes() > max_nodes:
+        return _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized)
+    dot = graphviz.Digraph("strategy", comment=_stamp(game),
+                           graph_attr={"rankdir": "LR"},
+                           node_attr={"shape": "box", "fontname": "monospace"},
+                           edge_attr={"fontname": "monospace"})
+    dot.node("reset", shape="point")
+    for n in sorted(machine.nodes):
+        d = machine.nodes[n]
+        goals = d.get("goals", [d.get("goal", 0)])
+        lines = [f"{n} · goal{'s' if len(goals) > 1 else ''} {','.join(map(str, goals))}"]
+        if not minimized:
+            lines.append(_valuation(inputs, d["state"]))
+        lines.append(_valuation(outputs, d["state"]))
+        dot.node(str(n), "\n".join(lines), peripheries="2" if d.get("initial") else "1")
+    for n in sorted(machine.nodes):
+        d = machine.nodes[n]
+        answer = _valuation(outputs, d["state"])
+        if minimized:
+            if d.get("initial_inputs"):
+                dot.edge("reset", str(n), f"{_inputs_text(inputs, d['initial_inputs'])} / {answer}")
+        elif d.get("initial"):
+            dot.edge("reset", str(n), f"{_valuation(inputs, d['state'])} / {answer}")
+    for u in sorted(machine.nodes):
+        for v in sorted(machine.successors(u)):
+            target = machine.nodes[v]["state"]
+            if minimized:
+                ins = _inputs_text(inputs, machine.edges[u, v]["inputs"])
+            else:
+                ins = _valuation(inputs, target)
+            dot.edge(str(u), str(v), f"{ins} / {_valuation(outputs, target)}")
+    return dot.source
+
+
+def _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized) -> str:
+    available = outputs if minimized else inputs + outputs
+    names = [v.name for v in available]
+    if group_by is None:
+        best = None
+        for v in available:
+            k = len({machine.nodes[n]["state"][v.name] for n in machine})
+            if k <= max_nodes and (best is None or k > best[0]):
+                best = (k, v)
+        if best is None:
+            raise ValueError(f"the machine has {machine.number_of_nodes()} nodes, more than "
+                             f"max_nodes={max_nodes}, and no variable groups them into at most "
+                             f"{max_nodes} boxes")
+        var = best[1]
+    else:
+        if group_by not in names:
+            what = "an output" if minimized else "a variable"
+            raise ValueError(f"cannot group by `{group_by}`: not {what} of the machine; "
+                             f"choose one of: {', '.join(names)}")
+        var = game.var(group_by)
+    dom = var.domain()
+    rank = {x: i for i, x in enumerate(dom)}
+    group = {n: machine.nodes[n]["state"][var.name] for n in machine}
+    count: dict = defaultdict(int)
+    initial: dict = defaultdict(int)
+    for n in machine:
+        count[group[n]] += 1
+        d = machine.nodes[n]
+        resets = len(d.get("initial_inputs", ())) if minimized else int(bool(d.get("initial")))
+        if resets:
+            initial[group[n]] += resets
+    moves: dict = defaultdict(int)
+    for u, v, d in machine.edges(data=True):
+        moves[group[u], group[v]] += len(d["inputs"]) if minimized else 1
+    kind = "minimised machine" if minimized else "machine"
+    dot = graphviz.Digraph("strategy", comment=_stamp(game),
+                           graph_attr={"rankdir": "LR",
+                                       "label": f"{kind} of {machine.number_of_nodes()} nodes, "
+                                                f"grouped by {var.name}"},
+                           node_attr={"shape": "box", "fontname": "monospace"},
+                           edge_attr={"fontname": "monospace"})
+    dot.node("reset", shape="point")
+    for x in sorted(count, key=rank.get):
+        nodes = "node" if count[x] == 1 else "nodes"
+        dot.node(f"g{rank[x]}", f"{_literal(var, x)}\n{count[x]} {nodes}",
+                 peripheries="2" if x in initial else "1")
+    for x in sorted(initial, key=rank.get):
+        k = initial[x]
+        dot.edge("reset", f"g{rank[x]}", f"{k} reset" + ("" if k == 1 else "s"))
+    for (x, y) in sorted(moves, key=lambda p: (rank[p[0]], rank[p[1]])):
+        k = moves[x, y]
+        dot.edge(f"g{rank[x]}", f"g{rank[y]}", f"{k} move" + ("" if k == 1 else "s"))
+    return dot.source
+
+
+def render(dot_source: str, fmt: str) -> bytes:
+    """Render DOT source with the Graphviz `dot` program (svg, png or pdf)."""
+    if fmt not in FORMATS:
+        raise ValueError(f"cannot render to {fmt!r}; formats: {', '.join(FORMATS)}")
+    if shutil.which("dot") is None:
+        raise GraphvizNotFound(
+            f"rendering {fmt} needs the Graphviz `dot` program, which is not installed "
+            "(Debian/Ubuntu: apt-get install graphviz); `--emit dot` writes the DOT source "
+            "without it")
+    try:
+        return graphviz.Source(dot_source).pipe(format=fmt)
+    except graphviz.ExecutableNotFound as e:  # e.g. removed between the check and the call
+        raise GraphvizNotFound(f"the Graphviz `dot` program could not be run: {e}") from None
+    except (graphviz.CalledProcessError, subprocess.CalledProcessError) as e:
+        raise ValueError(f"Graphviz `dot -T{fmt}` failed: {e}") from None
