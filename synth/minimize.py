@@ -200,6 +200,8 @@ def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
     minimised states); `hide_monitors` hides the compiler's monitor variables (names
     starting with `__`), which are the controller's memory rather than robot outputs.
     """
+    if "outputs" not in machine.graph:
+        _view(machine)  # raises the "not a strategy machine" error
     all_outputs = list(machine.graph["outputs"])
     unknown = [h for h in hide if h not in all_outputs]
     if unknown:
@@ -311,13 +313,13 @@ def check_equivalent(a: nx.DiGraph, b: nx.DiGraph, *, outputs: list[str] | None 
                 continue
             x, y = p
 
-            def trace():
+            def trace(last=()):
                 keys = []
                 q = p
                 while q in parent:
                     q, k = parent[q]
                     keys.append(k)
-                return show(prefix + tuple(reversed(keys)))
+                return show(prefix + tuple(reversed(keys)) + tuple(last))
 
             if va.held[x] != vb.held[y]:
                 return trace(), (f"outputs differ: {dict(zip(outputs, va.held[x]))} "
@@ -326,7 +328,7 @@ def check_equivalent(a: nx.DiGraph, b: nx.DiGraph, *, outputs: list[str] | None 
             if set(mx) != set(my):
                 extra = sorted(set(mx) ^ set(my), key=_order)[0]
                 side = "the first" if extra in mx else "the second"
-                return trace(), f"then only {side} machine accepts {show([extra])[0]}"
+                return trace([extra]), f"only {side} machine accepts the last one"
             for k in sorted(mx, key=_order):
                 q = (mx[k], my[k])
                 if q not in seen:

@@ -188,7 +188,10 @@ def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
     (Slugs name -> 0/1) and `state` (variable -> value: Booleans from plain names,
     integers from `x@...` bits).  With `game`, values are typed as the spec declares
     them (enumeration names, Booleans) and one-value variables, which have no bits,
-    are filled in; `initial` comes from specc's `"specc"` key, or is the empty set.
+    are filled in, and the graph gets `inputs` and `outputs` like a machine from
+    `explicit` (so `minimize`, `check_equivalent` and `to_dot` take it).  `initial`
+    comes from specc's `"specc"` key (Slugs' own files have none: every node is then
+    not initial).
     """
     doc = json.loads(text)
     for k in ("variables", "nodes"):
@@ -218,7 +221,14 @@ def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
                    state=state, initial=n in initial)
     for sid, node in doc["nodes"].items():
         for t in node["trans"]:
+            if str(t) not in doc["nodes"]:
+                raise ValueError(f"node {sid} moves to {t}, which is not a node")
             g.add_edge(int(sid), int(t))
+    if game is not None:
+        present = set(g.nodes[min(g)]["state"]) if len(g) else set()
+        for owner, key in (("env", "inputs"), ("sys", "outputs")):
+            g.graph[key] = [v.name for v in game.variables if v.owner == owner and v.name in present]
+        g.graph["dead_ends"] = [n for n in g if g.out_degree(n) == 0]
     return g
 
 
