@@ -225,7 +225,8 @@ def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
                 raise ValueError(f"node {sid} moves to {t}, which is not a node")
             g.add_edge(int(sid), int(t))
     if game is not None:
-        present = set(g.nodes[min(g)]["state"]) if len(g) else set()
+        present = {var for var, _k, _lo, _i in decoded} | {v.name for v in game.variables
+                                                             if v.nbits == 0}
         for owner, key in (("env", "inputs"), ("sys", "outputs")):
             g.graph[key] = [v.name for v in game.variables if v.owner == owner and v.name in present]
         g.graph["dead_ends"] = [n for n in g if g.out_degree(n) == 0]
