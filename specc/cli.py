@@ -2,8 +2,12 @@
 
     specc check FILE [--from gr1|structuredslugs|slugsin] [-D NAME=VALUE ...] [--init SEMANTICS]
                 [--backend cudd|autoref] [--json]
+    specc synth FILE --emit python|c|json|dot|svg|png [-o OUT] [--form explicit|symbolic|auto]
+                [--seed N] [--no-minimize] [--prefix NAME] [--from ...] [-D ...] [--init ...]
+                [--backend ...]
 
-Exit status: 0 realizable, 1 unrealizable, 2 invalid input or usage, 3 an
+Exit status: 0 realizable (for `synth`: the controller was written), 1 unrealizable
+(nothing is written), 2 invalid input or usage, 3 an
 internal error (a bug in specc: please report it).  Only this module prints;
 the library raises `SpeccError`s, which are rendered here with file, line,
 column and a caret under the offending text.  Reference: docs/cli.md.
@@ -22,10 +26,14 @@ from specc.compiler import compile_spec
 from specc.lang import SpeccError, SpeccUsageError
 from specc.lang.slugs import FORMATS, format_for, parse_as
 from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve
+from specc.synth.verify import VerificationError as _VerificationError
 
 __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
 
 EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
+
+EMITS = ("python", "c", "json", "dot", "svg", "png")
+AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 
 _SEMANTICS_TEXT = {
     "forall-exists": "for every initial input allowed by the assumptions there is an initial "
@@ -50,6 +58,30 @@ def _build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     c = sub.add_parser("check", help="decide whether a controller exists (realizability)")
+    _common_options(c)
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c._parser_class = _Parser
+    s = sub.add_parser("synth", help="build, verify and emit a controller (python, c, json, dot)")
+    _common_options(s)
+    s.add_argument("--emit", required=True, choices=EMITS, metavar="KIND",
+                   help="what to write: " + ", ".join(EMITS))
+    s.add_argument("-o", dest="out", default=None, metavar="OUT",
+                   help="output file (default: standard output); for c the base path of "
+                   "OUT.h and OUT.c (default: the spec's name in the current directory)")
+    s.add_argument("--form", default="auto", choices=["explicit", "symbolic", "auto"],
+                   help="python/c: tables per state (explicit), a branching program from "
+                   "the BDDs (symbolic), or explicit up to %d reachable states (auto, the "
+                   "default)" % AUTO_STATES)
+    s.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="the seed of the strategy's choices (default 0)")
+    s.add_argument("--no-minimize", dest="minimize", action="store_false",
+                   help="emit the explicit machine as extracted, not minimised")
+    s.add_argument("--prefix", default="ctrl", metavar="NAME",
+                   help="c: the prefix of the C API (default ctrl: ctrl_reset, ctrl_step, ...)")
+    return p
+
+
+def _common_options(c) -> None:
     c.add_argument("file", metavar="FILE", help="a .gr1 spec, or - for standard input")
     c.add_argument("--from", dest="fmt", choices=FORMATS, default=None, metavar="FORMAT",
                    help="input format: " + ", ".join(FORMATS) + " (default: by extension, "
@@ -61,9 +93,6 @@ def _build_parser() -> argparse.ArgumentParser:
                    + " (aliases: " + ", ".join(f"{k}={v}" for k, v in ALIASES.items()) + ")")
     c.add_argument("--backend", default="cudd", choices=["cudd", "autoref"],
                    help="BDD library (default: cudd)")
-    c.add_argument("--json", action="store_true", help="print one JSON object")
-    c._parser_class = _Parser
-    return p
 
 
 def _defines(items: Sequence[str]) -> dict[str, int | bool]:
@@ -101,7 +130,8 @@ def _variables(game) -> list[dict]:
              "monitor": v.monitor} for v in game.variables]
 
 
-def _check(args) -> int:
+def _load(args):
+    """Read, parse and compile FILE: (text, name, format, semantics, game, t0, timings)."""
     sem = canonical_semantics(args.init)
     defines = _defines(args.defines)
     text, name = _read(args.file)
@@ -111,11 +141,17 @@ def _check(args) -> int:
     t1 = time.perf_counter()
     game = compile_spec(spec, defines=defines, backend=args.backend)
     t2 = time.perf_counter()
-    sol = solve(game, init=sem, early_stop=True)
-    t3 = time.perf_counter()
-    timings = {"parse": t1 - t0, "compile": t2 - t1, "fixpoint": t3 - t2}
     for w in game.warnings:
         print(w.render(text), file=sys.stderr)
+    return text, name, fmt, sem, game, t0, {"parse": t1 - t0, "compile": t2 - t1}
+
+
+def _check(args) -> int:
+    text, name, fmt, sem, game, t0, timings = _load(args)
+    t2 = time.perf_counter()
+    sol = solve(game, init=sem, early_stop=True)
+    t3 = time.perf_counter()
+    timings["fixpoint"] = t3 - t2
     shape = game.shape()
     if args.json:
         out = {
@@ -151,6 +187,123 @@ def _check(args) -> int:
     return EXIT_REALIZABLE if sol.realizable else EXIT_UNREALIZABLE
 
 
+def _synth(args) -> int:
+    """`specc synth`: solve, extract, verify, (enumerate, minimise,) emit."""
+    from specc.compiler import codegen
+    from specc.synth import minimize as _minimize
+    from specc.synth import verify
+    from specc.synth.strategy import explicit, extract
+
+    text, name, fmt, sem, game, t0, timings = _load(args)
+    say = lambda *a: print(*a, file=sys.stderr)  # noqa: E731 - the summary goes to stderr
+    t = time.perf_counter()
+    sol = solve(game, init=sem, early_stop=False, keep_iterates=True)
+    timings["fixpoint"] = time.perf_counter() - t
+    say(f"spec      {name}" + ("" if fmt == "gr1" else f" ({fmt})"))
+    say(f"init      {sem}: {_SEMANTICS_TEXT[sem]}")
+    if not sol.realizable:
+        say("verdict   UNREALIZABLE: no controller exists; nothing was written")
+        if sol.witness:
+            shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
+            say(f"witness   no winning initial output for the initial inputs {shown}")
+        return EXIT_UNREALIZABLE
+    t = time.perf_counter()
+    strategy = extract(game, sol, seed=args.seed)
+    timings["extract"] = time.perf_counter() - t
+    t = time.perf_counter()
+    result = verify.check(strategy)  # raises VerificationError (exit 3) on failure
+    timings["verify"] = time.perf_counter() - t
+    say(f"strategy  seed {args.seed}; verified: {result.summary()}")
+    emit = args.emit
+    table = emit in ("json", "dot", "svg", "png")
+    form = "explicit" if table else codegen.choose_form(strategy, args.form, limit=AUTO_STATES)
+    machine = None
+    if form == "explicit":
+        t = time.perf_counter()
+        machine = explicit(strategy)
+        timings["explicit"] = time.perf_counter() - t
+        dead = len(machine.graph.get("dead_ends", ()))
+        say(f"machine   {machine.number_of_nodes()} states, {machine.number_of_edges()} "
+            f"transitions" + (f" ({dead} dead ends: the environment has no legal move)"
+                              if dead else ""))
+        if args.minimize:
+            t = time.perf_counter()
+            machine = _minimize.minimize(machine, hide_monitors=True)
+            timings["minimize"] = time.perf_counter() - t
+            after = machine.graph["sizes"]["after"]
+            say(f"minimised {after['states']} states, {after['transitions']} transitions")
+    t = time.perf_counter()
+    files = _emit(args, emit, strategy, game, machine, form, codegen)
+    timings["emit"] = time.perf_counter() - t
+    if emit in ("python", "c"):
+        say(f"form      {form}" + ("" if form == "explicit" else
+                                   f" (a branching program; {files[1].stats['bdd_nodes']} "
+                                   f"BDD nodes for {files[1].stats['reachable_states']} "
+                                   f"reachable states)"))
+    written = _write(files[0])
+    if written:
+        say("wrote     " + ", ".join(written))
+    total = time.perf_counter() - t0
+    say(f"time      {total:.3f} s (" + ", ".join(f"{k} {v:.3f}" for k, v in timings.items())
+        + ")")
+    return EXIT_REALIZABLE
+
+
+def _emit(args, emit, strategy, game, machine, form, codegen):
+    """[(path or None for stdout, text or bytes)], and the `Generated` for python/c."""
+    if emit in ("python", "c"):
+        stem = os.path.splitext(os.path.basename(args.file))[0] if args.file != "-" else ""
+        if emit == "c":
+            base = args.out or _c_identifier(stem) or "controller"
+            if base.endswith((".c", ".h")):
+                base = base[:-2]
+            g = codegen.generate(strategy, "c", form=form, machine=machine, prefix=args.prefix,
+                                 base=os.path.basename(base))
+            return [(base + ".h", g.files[".h"]), (base + ".c", g.files[".c"])], g
+        g = codegen.generate(strategy, "python", form=form, machine=machine)
+        return [(_out(args), g.files[".py"])], g
+    if emit == "json":
+        from specc.compiler.codegen.slugs_json import to_slugs_json
+        return [(_out(args), to_slugs_json(machine, game))], None
+    from specc.compiler.codegen import dot
+    source = dot.to_dot(machine, game)
+    if emit == "dot":
+        return [(_out(args), source)], None
+    return [(_out(args), dot.render(source, emit))], None
+
+
+def _out(args) -> str | None:
+    return None if args.out in (None, "-") else args.out
+
+
+def _c_identifier(stem: str) -> str:
+    return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in stem)
+
+
+def _write(files) -> list[str]:
+    """Write every (path, content); None: standard output.  The paths written."""
+    done = []
+    for path, content in files:
+        if path is None:
+            if isinstance(content, bytes):
+                sys.stdout.buffer.write(content)
+                sys.stdout.flush()
+            else:
+                sys.stdout.write(content)
+            continue
+        try:
+            if isinstance(content, bytes):
+                with open(path, "wb") as f:
+                    f.write(content)
+            else:
+                with open(path, "w", encoding="utf-8", newline="\n") as f:
+                    f.write(content)
+        except OSError as e:
+            raise SpeccUsageError(f"cannot write {path}: {e.strerror or e}") from None
+        done.append(path)
+    return done
+
+
 def _val(v) -> str:
     return str(v).lower() if isinstance(v, bool) else str(v)
 
@@ -162,6 +315,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "check":
             return _check(args)
+        if args.command == "synth":
+            return _synth(args)
         raise SpeccUsageError(f"unknown command {args.command}")  # pragma: no cover
     except SpeccError as e:
         print(e.render(), file=sys.stderr)
@@ -181,6 +336,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         return 141  # the shell convention for SIGPIPE (128 + 13)
+    except _VerificationError as e:  # a strategy failed its independent check: our bug
+        print(f"specc: internal error: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("specc: interrupted", file=sys.stderr)
         return 130

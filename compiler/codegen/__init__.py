@@ -1,5 +1,106 @@
-"""specc.compiler.codegen: from a (verified) strategy to code and pictures.
+"""specc.compiler.codegen: synthesized strategies compiled to code that runs without specc.
 
-The stage after `specc.synth` (it may import synth, compiler and lang).
+    generate(strategy, "python" | "c", form="explicit" | "symbolic" | "auto", ...)
+        -> Generated(files={".py": text} or {".h": text, ".c": text}, form, ...)
+
+Forms (docs/codegen.md):
+
+explicit  tables per state of the reachable Mealy machine (`explicit(strategy)`);
+          a step is a look-up (Python dict, C binary search by input code).
+symbolic  a branching program compiled from the strategy's BDDs: its size grows
+          with BDD nodes, not with states; a step evaluates one BDD per output bit.
+auto      explicit when the closed loop has at most `AUTO_LIMIT` reachable states
+          (counted symbolically, nothing is enumerated to decide), else symbolic.
+
+The generated text depends only on the strategy (spec text, -D values,
+initial reading, seed): it carries the spec's SHA-256 and specc's version,
+never a time, and is byte-identical across runs and processes.
+
+Code generation is the stage after synth: it imports `specc.synth`.  The
+Slugs-JSON and DOT back ends live in sibling modules (`slugs_json`, `dot`).
 """
-__all__ = []
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+from specc.lang.errors import SpeccUsageError
+from specc.synth.interpret import controller_schema, machine_schema
+from specc.synth.strategy import SymbolicStrategy, explicit
+
+from .c import c_explicit, c_fields, c_symbolic
+from .model import (ExplicitTables, Meta, SymbolicProgram, count_reachable, explicit_tables,
+                    meta, symbolic_program)
+from .python import python_explicit, python_symbolic
+
+__all__ = ["generate", "Generated", "FORMS", "TARGETS", "AUTO_LIMIT", "choose_form",
+           "explicit_tables", "symbolic_program", "ExplicitTables", "SymbolicProgram", "Meta",
+           "python_explicit", "python_symbolic", "c_explicit", "c_symbolic", "c_fields",
+           "controller_schema", "machine_schema"]
+
+FORMS = ("explicit", "symbolic", "auto")
+TARGETS = ("python", "c")
+AUTO_LIMIT = 20000  # reachable states up to which `auto` picks the explicit form
+
+
+@dataclass
+class Generated:
+    """The files of one generated controller, by suffix (".py", or ".h" and ".c")."""
+
+    files: dict[str, str]
+    form: str  # the form used ("explicit" or "symbolic")
+    target: str
+    stats: dict = field(default_factory=dict)
+
+
+def choose_form(strategy: SymbolicStrategy, form: str = "auto", *,
+                machine: nx.DiGraph | None = None, limit: int = AUTO_LIMIT) -> str:
+    """Resolve `auto`: explicit iff at most `limit` reachable states (or a machine is given)."""
+    if form not in FORMS:
+        raise SpeccUsageError(f"unknown form {form!r}; choose one of: " + ", ".join(FORMS))
+    if form != "auto":
+        return form
+    if machine is not None:
+        return "explicit"
+    return "explicit" if count_reachable(strategy) <= limit else "symbolic"
+
+
+def _size(t: ExplicitTables) -> str:
+    return f"{t.n_nodes} states, {t.n_trans} transitions"
+
+
+def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
+             machine: nx.DiGraph | None = None, prefix: str = "ctrl",
+             base: str = "controller", auto_limit: int = AUTO_LIMIT) -> Generated:
+    """Compile `strategy` into a controller for `target` ("python" or "c").
+
+    `machine`: the explicit machine to tabulate (default `explicit(strategy)`;
+    a minimised machine with the same node attributes works too).  For C,
+    `prefix` names the API (`ctrl_reset`, `ctrl_state_t`, ...) and `base` is the
+    file name (without suffix) the source includes the header by."""
+    if target not in TARGETS:
+        raise SpeccUsageError(f"unknown target {target!r}; choose one of: " + ", ".join(TARGETS))
+    form = choose_form(strategy, form, machine=machine, limit=auto_limit)
+    if form == "explicit":
+        if machine is None:
+            machine = explicit(strategy)
+        t = explicit_tables(machine, machine_schema(strategy.game, machine))
+        if target == "c" and t.in_bits > 64 and form == "explicit":
+            raise SpeccUsageError(f"the explicit C form packs the inputs into 64 bits; the "
+                                  f"spec has {t.in_bits} input bits: use --form symbolic")
+        m = meta(strategy, "explicit", _size(t) + (", minimised" if machine.graph.get("minimized")
+                                                    else ""))
+        stats = {"states": t.n_nodes, "transitions": t.n_trans, "dead_ends": t.dead_ends}
+        if target == "python":
+            return Generated({".py": python_explicit(t, m)}, form, target, stats)
+        h, c = c_explicit(t, m, prefix=prefix, base=base)
+        return Generated({".h": h, ".c": c}, form, target, stats)
+    prog = symbolic_program(strategy)
+    m = meta(strategy, "symbolic", f"{prog.n_nodes} BDD nodes, "
+             f"{prog.reachable_states} reachable states")
+    stats = {"bdd_nodes": prog.n_nodes, "reachable_states": prog.reachable_states}
+    if target == "python":
+        return Generated({".py": python_symbolic(prog, m)}, form, target, stats)
+    h, c = c_symbolic(prog, m, prefix=prefix, base=base)
+    return Generated({".h": h, ".c": c}, form, target, stats)

@@ -1,0 +1,440 @@
+"""What the Python and C back ends share: the header stamp, the explicit tables, the
+symbolic branching program.
+
+Two forms of one controller (docs/codegen.md):
+
+explicit  `ExplicitTables` from the reachable Mealy machine of
+          `specc.synth.strategy.explicit`: per node the outputs and the
+          transitions sorted by *input code* (the inputs packed into one
+          integer: each input's code, `value - lo`, the enumeration index or the
+          Boolean, at its bit offset, in spec order), and the initial table
+          (input code -> first initial node in node order).
+
+symbolic  `SymbolicProgram` from the strategy's BDDs, never enumerating states:
+          the controller state is the current bits (x, y, memory); one BDD per
+          next-output and next-memory bit over (x, y, memory, x'), one for
+          "this input is allowed" (exists y', memory'. relation), and the same
+          for reset over x.  The BDDs are copied into a fresh manager with a
+          fixed variable order (so the code does not depend on the dynamic
+          reordering of the solving manager: it is byte-identical across runs),
+          simplified with CUDD's restrict against the reachable states, sifted
+          once, and walked into a node table with complemented edges.
+
+Every table is a pure function of the strategy, and the strategy a pure
+function of (spec text, -D values, initial reading, seed): the generated text
+carries the spec's SHA-256 and specc's version, never a time.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+from specc.compiler.symbols import Variable
+from specc.synth.interpret import controller_schema, value_order
+from specc.synth.strategy import MEMORY, SymbolicStrategy
+
+__all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",
+           "symbolic_program", "reachable", "count_reachable", "public_outputs",
+           "specc_version"]
+
+
+def specc_version() -> str:
+    try:
+        return importlib.metadata.version("specc")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - running from a tree
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class Meta:
+    """The stamp in the header of every generated file (no time in it)."""
+
+    spec: str  # the spec's file name (its last path component)
+    sha256: str  # of the spec's source text (UTF-8)
+    version: str  # specc's version
+    consts: tuple[tuple[str, object], ...]  # the constants after -D overrides
+    init: str  # the initial-condition reading
+    seed: int
+    form: str  # "explicit" or "symbolic"
+    size: str  # e.g. "10514 states, 57078 transitions" or "812 BDD nodes"
+
+    def lines(self) -> list[str]:
+        consts = ", ".join(f"{k}={_const(v)}" for k, v in self.consts) or "(none)"
+        return [
+            f"spec      {self.spec}",
+            f"sha256    {self.sha256}",
+            f"consts    {consts}",
+            f"init      {self.init}",
+            f"seed      {self.seed}",
+            f"form      {self.form} ({self.size})",
+            f"generator specc {self.version}",
+        ]
+
+
+def _const(v) -> str:
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
+def meta(strategy: SymbolicStrategy, form: str, size: str) -> Meta:
+    spec = strategy.game.spec
+    name = spec.file.replace("\\", "/").rsplit("/", 1)[-1] or "<input>"
+    consts = tuple((str(k), v) for k, v in spec.consts.items()
+                   if isinstance(v, (bool, int, str)))
+    return Meta(name, hashlib.sha256(spec.source.encode("utf-8")).hexdigest(),
+                specc_version(), consts, strategy.solution.init_semantics, strategy.seed,
+                form, size)
+
+
+def public_outputs(schema: dict) -> list[str]:
+    return [e["name"] for e in schema["outputs"]]
+
+
+def _code(entry: dict, value) -> int:
+    t = entry["type"]
+    if t == "bool":
+        return int(bool(value))
+    if t == "enum":
+        return entry["values"].index(value)
+    return int(value) - entry["lo"]
+
+
+def _width(entry: dict) -> int:
+    t = entry["type"]
+    if t == "bool":
+        return 1
+    size = len(entry["values"]) if t == "enum" else entry["hi"] - entry["lo"] + 1
+    return (size - 1).bit_length()
+
+
+# ---- explicit ----------------------------------------------------------------------
+
+@dataclass
+class ExplicitTables:
+    schema: dict
+    in_offsets: list[int]  # bit offset of each input's code in the input code
+    in_bits: int
+    node_out: list[tuple]  # per node: the public output values
+    node_internal: list[tuple]  # per node: internal values (monitors, then the goal)
+    trans_start: list[int]  # node n's transitions are [trans_start[n], trans_start[n+1])
+    trans_key: list[int]  # input code, increasing within a node
+    trans_next: list[int]  # successor node
+    init_key: list[int]  # increasing input codes
+    init_node: list[int]  # the first initial node (node order) with those inputs
+    dead_ends: int = 0
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.node_out)
+
+    @property
+    def n_trans(self) -> int:
+        return len(self.trans_key)
+
+    def input_code(self, values: dict) -> int:
+        code = 0
+        for e, off in zip(self.schema["inputs"], self.in_offsets):
+            code |= _code(e, values[e["name"]]) << off
+        return code
+
+
+def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
+    """Tables of an explicit machine: from `explicit` (a node holds the inputs that
+    lead to it) or from `minimize` (an edge lists the inputs that take it).  `schema`
+    is `machine_schema(game, machine)`."""
+    ins = schema["inputs"]
+    offsets, off = [], 0
+    for e in ins:
+        offsets.append(off)
+        off += _width(e)
+    outs = [e["name"] for e in schema["outputs"]]
+    internal = [e["name"] for e in schema["internal"]]
+    nodes = sorted(machine.nodes)
+    if nodes != list(range(len(nodes))):
+        raise ValueError("the machine's nodes must be 0, 1, ..., n-1")
+
+    def code_of(state: dict) -> int:
+        c = 0
+        for e, o in zip(ins, offsets):
+            c |= _code(e, state[e["name"]]) << o
+        return c
+
+    minimized = bool(machine.graph.get("minimized"))
+    node_out, node_int, start, keys, succ = [], [], [0], [], []
+    init: dict[int, int] = {}
+    for n in nodes:
+        data = machine.nodes[n]
+        st = data["state"]
+        node_out.append(tuple(st[v] for v in outs))
+        node_int.append(tuple(data.get("goal", 0) if v == MEMORY else st[v] for v in internal))
+        if data.get("initial"):
+            for x in (data["initial_inputs"] if minimized else [st]):
+                init.setdefault(code_of(x), n)
+        row: dict[int, int] = {}
+        for s in sorted(machine.successors(n)):
+            if minimized:  # the edge lists the inputs that take it
+                for x in machine.edges[n, s]["inputs"]:
+                    row.setdefault(code_of(x), s)
+            else:  # the successor holds the inputs that lead to it
+                row.setdefault(code_of(machine.nodes[s]["state"]), s)
+        for k in sorted(row):
+            keys.append(k)
+            succ.append(row[k])
+        start.append(len(keys))
+    dead = len(machine.graph.get("dead_ends", ()))
+    return ExplicitTables(schema, offsets, off, node_out, node_int, start, keys, succ,
+                          sorted(init), [init[k] for k in sorted(init)], dead)
+
+
+# ---- symbolic ----------------------------------------------------------------------
+
+@dataclass
+class SymbolicProgram:
+    """A shared branching program with complemented edges.
+
+    An edge is `2 * node + negated`; node 0 is the constant true, so edge 0 is
+    true and edge 1 false.  Node n > 0 tests `var[n]`, an index into the
+    evaluation vector `cur + nxt_in`: the current bits (positions `0..n_cur-1`,
+    laid out in `cur_layout`), then the next input bits (`n_cur..`, laid out in
+    `in_layout`); its edges are `low[n]` (bit 0) and `high[n]` (bit 1).  The value
+    of edge e is that of its node, negated if e is odd.
+    """
+
+    schema: dict
+    bit_names: list[str]  # per evaluation position
+    n_cur: int
+    cur_layout: dict[str, tuple[int, int]]  # variable (incl. __goal) -> (position, nbits)
+    in_layout: dict[str, tuple[int, int]]  # input variable -> (position, nbits) among x'
+    var: list[int] = field(default_factory=list)
+    low: list[int] = field(default_factory=list)
+    high: list[int] = field(default_factory=list)
+    allowed: int = 1  # over cur + nxt_in: the input is allowed in this state
+    update: list[tuple[int, int]] = field(default_factory=list)  # (cur position, root edge)
+    init_allowed: int = 1  # over the current input bits
+    init_update: list[tuple[int, int]] = field(default_factory=list)  # (cur position, edge)
+    reachable_states: int = 0
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.var)
+
+    @property
+    def n_in(self) -> int:
+        return len(self.bit_names) - self.n_cur
+
+    def evaluate(self, edge: int, bits) -> bool:
+        neg = edge & 1
+        n = edge >> 1
+        while n:
+            edge = self.high[n] if bits[self.var[n]] else self.low[n]
+            neg ^= edge & 1
+            n = edge >> 1
+        return not neg
+
+
+def reachable(strategy: SymbolicStrategy):
+    """The BDD over (x, y, memory) of the closed loop's reachable states."""
+    g = strategy.game
+    b = g.bdd
+    cur = g.x + g.y + strategy.mem_bits
+    nxt = g.xp + g.yp + strategy.mem_next_bits
+    back = dict(zip(nxt, cur))
+    reach = strategy.init
+    frontier = reach
+    while frontier != b.false:
+        img = b.rename(b.and_exists(frontier, strategy.relation, cur), back)
+        frontier = img & ~reach
+        reach |= img
+    return reach
+
+
+def count_reachable(strategy: SymbolicStrategy, reach=None) -> int:
+    """The number of states `explicit(strategy)` would enumerate, without enumerating."""
+    g = strategy.game
+    if reach is None:
+        reach = reachable(strategy)
+    return g.bdd.count(reach, g.x + g.y + strategy.mem_bits)
+
+
+def _lexmin(strategy: SymbolicStrategy, u):
+    """Keep, for each input assignment, the least state of `u` in the node order of
+    `explicit` (spec variables in order, then the goal; see `value_order`)."""
+    g = strategy.game
+    b = g.bdd
+    rest = g.y + strategy.mem_bits
+    sysvars = [v for v in g.variables if v.owner == "sys"]
+    if strategy.memory.nbits:
+        sysvars.append(strategy.memory)
+    for v in sysvars:
+        if v.kind == "enum":
+            # names in text order (the order of `explicit`), not declaration order
+            out, taken = b.false, b.false
+            for name in sorted(v.values, key=value_order):
+                lit = b.true
+                for bit, on in v.encode(name).items():
+                    lit &= b.var(bit) if on else ~b.var(bit)
+                c = u & lit & ~taken
+                out |= c
+                taken |= b.exist(rest, c)
+            u = out
+            continue
+        # Booleans and integers: the code order is the value order; most significant bit first
+        for bit in reversed(v.bits):
+            c0 = u & ~b.var(bit)
+            p0 = b.exist(rest, c0)
+            u = (p0 & c0) | (~p0 & u)
+    return u
+
+
+def _fresh_manager():
+    try:
+        import dd.cudd as mod
+    except ImportError:  # pragma: no cover - dd without its C extension
+        import dd.autoref as mod
+    m = mod.BDD()
+    m.configure(reordering=False)
+    return mod, m
+
+
+def _copy(u, src_true, dst, memo):
+    """Copy the BDD `u` into manager `dst` (same variable names), iteratively."""
+    def reg(w):
+        return ~w if w.negated else w
+
+    stack = [reg(u)]
+    while stack:
+        w = stack[-1]
+        if w in memo:
+            stack.pop()
+            continue
+        if w == src_true:
+            memo[w] = dst.true
+            stack.pop()
+            continue
+        lo, hi = reg(w.low), reg(w.high)
+        todo = [c for c in (lo, hi) if c not in memo]
+        if todo:
+            stack.extend(todo)
+            continue
+        lo_f = ~memo[lo] if w.low.negated else memo[lo]
+        hi_f = ~memo[hi] if w.high.negated else memo[hi]
+        memo[w] = dst.ite(dst.var(w.var), hi_f, lo_f)
+        stack.pop()
+    r = memo[reg(u)]
+    return ~r if u.negated else r
+
+
+def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> SymbolicProgram:
+    """Compile the strategy's BDDs into a `SymbolicProgram`."""
+    g = strategy.game
+    b = g.bdd
+    mem = strategy.memory
+    schema = controller_schema(g, mem if mem.nbits else None)
+    cur_vars = list(g.variables) + ([mem] if mem.nbits else [])
+    env_vars = [v for v in g.variables if v.owner == "env"]
+    bit_names, cur_layout = [], {}
+    for v in cur_vars:
+        cur_layout[v.name] = (len(bit_names), v.nbits)
+        bit_names += v.bits
+    n_cur = len(bit_names)
+    in_layout = {}
+    for v in env_vars:
+        in_layout[v.name] = (len(bit_names) - n_cur, v.nbits)
+        bit_names += v.next_bits
+    pos = {n: i for i, n in enumerate(bit_names)}
+
+    rel = strategy.relation
+    ynext = g.yp + mem.next_bits  # in cur order: sys variables in spec order, then memory
+    reach = reachable(strategy)
+    allowed = b.exist(ynext, rel)
+    nexts = []  # (cur position of the bit, BDD of its next value)
+    for v in cur_vars:
+        if v.owner == "env":
+            continue
+        for bit, nb in zip(v.bits, v.next_bits):
+            nexts.append((pos[bit], b.exist(ynext, rel & b.var(nb))))
+    rest = g.y + mem.bits
+    init = _lexmin(strategy, strategy.init)
+    init_allowed = b.exist(rest, init)
+    inits = []
+    for v in cur_vars:
+        if v.owner == "env":
+            continue
+        for bit in v.bits:
+            inits.append((pos[bit], b.exist(rest, init & b.var(bit))))
+
+    # a fresh manager, a fixed order: memory, then each variable's bits with their
+    # next copies interleaved (inputs) -- the solving manager's order is history
+    mod, m = _fresh_manager()
+    order = list(mem.bits)
+    for v in g.variables:
+        if v.owner == "env":
+            for c, n in zip(v.bits, v.next_bits):
+                order += [c, n]
+        else:
+            order += v.bits
+    m.declare(*order)
+    memo: dict = {}
+    roots = [reach, allowed] + [f for _p, f in nexts] + [init_allowed] + [f for _p, f in inits]
+    copied = [_copy(u, b.true, m, memo) for u in roots]
+    memo.clear()
+    reach_c, allowed_c = copied[0], copied[1]
+    nexts_c = copied[2:2 + len(nexts)]
+    init_allowed_c = copied[2 + len(nexts)]
+    inits_c = copied[3 + len(nexts):]
+    restrict = getattr(mod, "restrict", None)
+    if restrict is not None:
+        # only reachable states and allowed inputs ever reach a root: simplify against them
+        care = allowed_c & reach_c
+        allowed_c = restrict(allowed_c, reach_c) if reach_c != m.false else allowed_c
+        if care != m.false:
+            nexts_c = [restrict(f, care) for f in nexts_c]
+        if init_allowed_c != m.false:
+            inits_c = [restrict(f, init_allowed_c) for f in inits_c]
+    del reach_c, copied
+    final = [allowed_c] + nexts_c + [init_allowed_c] + inits_c
+    if sift and hasattr(mod, "reorder"):
+        mod.reorder(m)
+        m.configure(reordering=False)
+    prog = SymbolicProgram(schema, bit_names, n_cur, cur_layout, in_layout)
+    prog.reachable_states = count_reachable(strategy, reach)
+    edges = _walk(final, m, pos, prog)
+    prog.allowed = edges[0]
+    prog.update = [(p, e) for (p, _f), e in zip(nexts, edges[1:1 + len(nexts)])]
+    prog.init_allowed = edges[1 + len(nexts)]
+    prog.init_update = [(p, e) for (p, _f), e in zip(inits, edges[2 + len(nexts):])]
+    return prog
+
+
+def _walk(roots, m, pos, prog: SymbolicProgram) -> list[int]:
+    """Number the nodes reachable from `roots` (children first, low before high)."""
+    prog.var, prog.low, prog.high = [0], [0], [0]  # node 0: the constant true
+    ids: dict = {}
+
+    def reg(w):
+        return ~w if w.negated else w
+
+    def edge(w) -> int:
+        r = reg(w)
+        n = 0 if r == m.true else ids[r]
+        return 2 * n + (1 if w.negated else 0)
+
+    for root in roots:
+        stack = [reg(root)]
+        while stack:
+            w = stack[-1]
+            if w == m.true or w in ids:
+                stack.pop()
+                continue
+            todo = [c for c in (reg(w.low), reg(w.high)) if c != m.true and c not in ids]
+            if todo:
+                stack.extend(reversed(todo))
+                continue
+            ids[w] = len(prog.var)
+            prog.var.append(pos[w.var])
+            prog.low.append(edge(w.low))
+            prog.high.append(edge(w.high))
+            stack.pop()
+    return [edge(r) for r in roots]

@@ -1,0 +1,382 @@
+"""The interpreted controller: the reference semantics of every generated controller.
+
+`InterpretedController(source)` runs a strategy without generating code, from
+either form of `strategy.py`:
+
+    SymbolicStrategy   each step is a BDD query on `strategy.relation`
+                       (nothing is enumerated: it works for any size)
+    networkx DiGraph   the explicit Mealy machine of `explicit(...)` (or any
+                       graph with the same node attributes), walked edge by edge
+
+Both follow the controller API of docs/design.md and docs/codegen.md, which
+the generated Python and C controllers implement too:
+
+`reset(inputs) -> outputs`
+    The initial state whose inputs equal `inputs`.  Under `forall-exists`
+    (the default reading) there is at most one per input assignment.  Under
+    `forall-forall` the system may start in any state its initial condition
+    allows, so there may be several: the controller takes the first in the
+    order of `explicit` (the least state in spec-variable order, Booleans
+    false < true, integers by value, enumeration names by their text).  No
+    initial state for these inputs: `AssumptionViolation`.
+`step(inputs) -> outputs`
+    The move of the strategy on the next inputs.  Inputs the environment's
+    assumptions do not allow from the current state (including a state where
+    the environment has no legal move at all): `AssumptionViolation`, and the
+    state is left unchanged.
+`schema`
+    The variables as data: `{"inputs": (...), "outputs": (...), "internal": (...)}`,
+    each entry `{"name", "type": "bool"|"int"|"enum"}` plus `lo`/`hi` for
+    integers and `values` for enumerations.
+
+Monitor variables the compiler introduced for LTL patterns (names beginning
+with `__`) and the goal counter `__goal` are *internal*: they are part of the
+controller's state (`state`) but not of the outputs `reset`/`step` return.
+
+Malformed inputs (a missing or unknown name, a value of the wrong Python type)
+raise `InputError`; a value outside its declared range or enumeration is an
+input the environment cannot give, an `AssumptionViolation`.
+"""
+from __future__ import annotations
+
+import operator
+from typing import Mapping
+
+import networkx as nx
+
+from specc.compiler import Game, Variable
+from specc.lang.errors import SpeccError
+
+from .strategy import MEMORY, SymbolicStrategy
+
+__all__ = ["InterpretedController", "ControllerError", "InputError", "AssumptionViolation",
+           "NotResetError", "controller_schema", "machine_schema", "value_order"]
+
+
+class ControllerError(SpeccError):
+    """The root of the errors a controller raises."""
+
+    kind = "controller error"
+
+
+class InputError(ControllerError, ValueError):
+    """Malformed inputs: a missing or unknown name, or a value of the wrong type."""
+
+    kind = "input error"
+
+
+class AssumptionViolation(ControllerError, ValueError):
+    """The environment gave inputs its assumptions do not allow."""
+
+    kind = "assumption violation"
+
+    def __init__(self, message: str, inputs: dict | None = None):
+        super().__init__(message)
+        self.inputs = inputs
+
+
+class NotResetError(ControllerError, RuntimeError):
+    """`step` before the first successful `reset`."""
+
+    kind = "controller error"
+
+
+def _entry(v: Variable) -> dict:
+    if v.kind == "bool":
+        return {"name": v.name, "type": "bool"}
+    if v.kind == "enum":
+        return {"name": v.name, "type": "enum", "values": tuple(v.values)}
+    return {"name": v.name, "type": "int", "lo": v.lo, "hi": v.hi}
+
+
+def _public(v: Variable) -> bool:
+    return not (v.monitor or v.name.startswith("__"))
+
+
+def controller_schema(game: Game, memory: Variable | None = None) -> dict:
+    """The variable schema every controller of `game` exposes (docs/codegen.md).
+
+    Inputs and outputs in spec order; `internal` lists the monitor variables
+    and the goal counter `memory` (when the strategy has one)."""
+    inputs = tuple(_entry(v) for v in game.variables if v.owner == "env")
+    outputs = tuple(_entry(v) for v in game.variables if v.owner == "sys" and _public(v))
+    internal = [_entry(v) for v in game.variables if v.owner == "sys" and not _public(v)]
+    if memory is not None:
+        internal.append(_entry(memory))
+    return {"inputs": inputs, "outputs": outputs, "internal": tuple(internal)}
+
+
+def machine_schema(game: Game, machine: nx.DiGraph) -> dict:
+    """The schema of a controller that runs `machine` (from `explicit` or `minimize`).
+
+    An `explicit` machine keeps the monitors and the goal counter (`internal`);
+    a minimised one keeps only the monitors it did not hide, and no goal (its
+    nodes merge states pursuing different goals)."""
+    if machine.graph.get("minimized"):
+        kept = set(machine.graph.get("outputs", ()))
+        base = controller_schema(game)
+        return {**base, "internal": tuple(e for e in base["internal"] if e["name"] in kept)}
+    n = len(game.sys_justice)
+    memory = Variable(MEMORY, "sys", "int", 0, n - 1, monitor=True) if n > 1 else None
+    return controller_schema(game, memory)
+
+
+def value_order(value):
+    """The sort key of one variable's values in the node order of `explicit`."""
+    return str(value) if isinstance(value, str) else value
+
+
+def check_inputs(entries, inputs) -> dict:
+    """Validate `inputs` against schema entries; a dict in schema order.
+
+    InputError for a missing/unknown name or a wrong type, AssumptionViolation
+    for a value outside the declared domain."""
+    if not isinstance(inputs, Mapping):
+        raise InputError(f"inputs must be a mapping from input names to values, "
+                         f"not {type(inputs).__name__}")
+    out = {}
+    for e in entries:
+        name = e["name"]
+        if name not in inputs:
+            raise InputError(f"missing input {name!r}")
+        v = inputs[name]
+        kind = e["type"]
+        if kind == "bool":
+            if v is True or v is False:
+                out[name] = v
+            elif type(v) is int and v in (0, 1):
+                out[name] = bool(v)
+            else:
+                raise InputError(f"input {name!r} must be a bool, not {v!r}")
+        elif kind == "int":
+            if isinstance(v, bool) or isinstance(v, str):
+                raise InputError(f"input {name!r} must be an integer, not {v!r}")
+            try:
+                v = operator.index(v)
+            except TypeError:
+                raise InputError(f"input {name!r} must be an integer, not {v!r}") from None
+            if not e["lo"] <= v <= e["hi"]:
+                raise AssumptionViolation(f"input {name!r} = {v} is outside its range "
+                                          f"{e['lo']}..{e['hi']}", dict(inputs))
+            out[name] = v
+        else:
+            if not isinstance(v, str):
+                raise InputError(f"input {name!r} must be one of the names "
+                                 f"{', '.join(e['values'])}, not {v!r}")
+            if v not in e["values"]:
+                raise AssumptionViolation(f"input {name!r} = {v!r} is not one of "
+                                          f"{', '.join(e['values'])}", dict(inputs))
+            out[name] = v
+    if len(inputs) != len(out):
+        extra = sorted(str(k) for k in inputs if k not in out)
+        raise InputError("unknown input name(s): " + ", ".join(extra))
+    return out
+
+
+def _show(values: Mapping) -> str:
+    def val(v):
+        return str(v).lower() if isinstance(v, bool) else str(v)
+    return ", ".join(f"{k}={val(v)}" for k, v in values.items())
+
+
+class InterpretedController:
+    """Run a `SymbolicStrategy` (BDD queries) or an explicit machine (graph walk).
+
+    `game` is needed only for a graph that does not come with one (the schema's
+    types are read from the game's symbol table); for a graph made by
+    `explicit`, pass the game it was extracted from.
+    """
+
+    def __init__(self, source, *, game: Game | None = None):
+        if isinstance(source, SymbolicStrategy):
+            self._mode = "bdd"
+            self._strategy = source
+            self._game = source.game
+            memory = source.memory if source.memory.nbits else None
+        elif isinstance(source, nx.DiGraph):
+            self._mode = "graph"
+            self._machine = source
+            self._game = game
+            if game is None:
+                raise TypeError("InterpretedController(machine) needs game=... for the schema")
+        else:
+            raise TypeError(f"expected a SymbolicStrategy or a networkx DiGraph, not "
+                            f"{type(source).__name__}")
+        if self._mode == "graph":
+            self.schema = machine_schema(self._game, source)
+        else:
+            self.schema = controller_schema(self._game, memory)
+        self._inputs = [e["name"] for e in self.schema["inputs"]]
+        self._outputs = [e["name"] for e in self.schema["outputs"]]
+        self._state: dict | None = None  # full state: every variable, and the goal
+        self._node: int | None = None  # graph mode
+        if self._mode == "graph":
+            self._minimized = bool(source.graph.get("minimized"))
+            self._by_inputs: dict[int, dict[tuple, int]] = {}
+            inits: dict[tuple, int] = {}
+            for n in sorted(n for n in source if source.nodes[n].get("initial")):
+                if self._minimized:
+                    for x in source.nodes[n]["initial_inputs"]:
+                        inits.setdefault(self._key(x), n)
+                else:
+                    inits.setdefault(self._key(source.nodes[n]["state"]), n)
+            self._inits = inits
+            self._inputs_now: dict | None = None
+
+    # ---- shared -----------------------------------------------------------------
+    def _key(self, values: Mapping) -> tuple:
+        return tuple(values[n] for n in self._inputs)
+
+    def _result(self, state: dict) -> dict:
+        return {n: state[n] for n in self._outputs}
+
+    @property
+    def state(self) -> dict | None:
+        """Every variable's current value (inputs, outputs, internal), and `__goal`."""
+        return None if self._state is None else dict(self._state)
+
+    @property
+    def node(self) -> int | None:
+        """The current node of the explicit machine (graph mode only)."""
+        return self._node
+
+    def reset(self, inputs: Mapping) -> dict:
+        x = check_inputs(self.schema["inputs"], inputs)
+        if self._mode == "graph":
+            n = self._inits.get(self._key(x))
+            if n is None:
+                raise AssumptionViolation(f"no initial state for the inputs {_show(x)}", x)
+            self._enter(n, x)
+        else:
+            self._state = self._bdd_reset(x)
+        return self._result(self._state)
+
+    def step(self, inputs: Mapping) -> dict:
+        if self._state is None:
+            raise NotResetError("step before reset: call reset(inputs) first")
+        x = check_inputs(self.schema["inputs"], inputs)
+        if self._mode == "graph":
+            succ = self._successors(self._node).get(self._key(x))
+            if succ is None:
+                raise AssumptionViolation(self._refusal(x), x)
+            self._enter(succ, x)
+        else:
+            self._state = self._bdd_step(x)
+        return self._result(self._state)
+
+    def _refusal(self, x: dict) -> str:
+        return (f"the inputs {_show(x)} are not allowed by the environment's assumptions "
+                f"in the current state")
+
+    def legal_inputs(self) -> list[dict]:
+        """The next inputs allowed from the current state, sorted (empty: a dead end)."""
+        if self._state is None:
+            raise NotResetError("legal_inputs before reset: see initial_inputs()")
+        if self._mode == "graph":
+            keys = sorted(self._successors(self._node), key=self._sort_key)
+            return [dict(zip(self._inputs, k)) for k in keys]
+        return self._bdd_legal()
+
+    def initial_inputs(self) -> list[dict]:
+        """The inputs `reset` accepts, sorted."""
+        if self._mode == "graph":
+            keys = sorted(self._inits, key=self._sort_key)
+            return [dict(zip(self._inputs, k)) for k in keys]
+        return self._bdd_initial_inputs()
+
+    def is_dead_end(self) -> bool:
+        return not self.legal_inputs()
+
+    @staticmethod
+    def _sort_key(key: tuple) -> tuple:
+        return tuple(value_order(v) for v in key)
+
+    # ---- graph mode ---------------------------------------------------------------
+    def _successors(self, n: int) -> dict[tuple, int]:
+        got = self._by_inputs.get(n)
+        if got is None:
+            got = {}
+            m = self._machine
+            for s in sorted(m.successors(n)):
+                if self._minimized:  # the edge lists the inputs that take it
+                    for x in m.edges[n, s]["inputs"]:
+                        got.setdefault(self._key(x), s)
+                else:  # the successor holds the inputs that lead to it
+                    got.setdefault(self._key(m.nodes[s]["state"]), s)
+            self._by_inputs[n] = got
+        return got
+
+    def _enter(self, n: int, inputs: dict) -> None:
+        data = self._machine.nodes[n]
+        self._node = n
+        st = {**inputs, **data["state"]}
+        if any(e["name"] == MEMORY for e in self.schema["internal"]):
+            st[MEMORY] = data.get("goal", 0)
+        self._state = st
+
+    # ---- BDD mode -----------------------------------------------------------------
+    def _cur_bits(self) -> list[str]:
+        g = self._game
+        return g.x + g.y + self._strategy.mem_bits
+
+    def _full(self, bits: dict, *, primed: bool = False) -> dict:
+        g = self._game
+        st = g.decode(bits, primed=primed)
+        mem = self._strategy.memory
+        if mem.nbits:
+            st[MEMORY] = mem.decode(bits, primed=primed)
+        return st
+
+    def _bits_of(self, values: Mapping, *, primed: bool = False) -> dict[str, bool]:
+        out = {}
+        for name, value in values.items():
+            var = self._strategy.memory if name == MEMORY else self._game.var(name)
+            for bit, on in var.encode(value).items():
+                out[bit + "'" if primed else bit] = on
+        return out
+
+    def _state_order(self, st: dict) -> tuple:
+        return tuple(value_order(st[v.name]) for v in self._game.variables) + \
+            (st.get(MEMORY, 0),)
+
+    def _bdd_reset(self, x: dict) -> dict:
+        b = self._game.bdd
+        u = b.bdd.let(self._bits_of(x), self._strategy.init)
+        rest = self._game.y + self._strategy.mem_bits
+        cands = [self._full({**self._bits_of(x), **a}) for a in b.pick_iter(u, rest)]
+        if not cands:
+            raise AssumptionViolation(f"no initial state for the inputs {_show(x)}", x)
+        return min(cands, key=self._state_order)
+
+    def _bdd_step(self, x: dict) -> dict:
+        s = self._strategy
+        b = self._game.bdd
+        here = self._bits_of(self._state)
+        u = b.bdd.let({**here, **self._bits_of(x, primed=True)}, s.relation)
+        moves = list(b.pick_iter(u, self._game.yp + s.mem_next_bits))
+        if not moves:
+            raise AssumptionViolation(self._refusal(x), x)
+        if len(moves) > 1:  # pragma: no cover - extract() determinizes
+            raise RuntimeError("the strategy is not deterministic")
+        nxt = self._full({**self._bits_of(x, primed=True), **moves[0]}, primed=True)
+        return nxt
+
+    def _bdd_legal(self) -> list[dict]:
+        s = self._strategy
+        g = self._game
+        b = g.bdd
+        u = b.exist(g.yp + s.mem_next_bits, b.bdd.let(self._bits_of(self._state), s.relation))
+        out = [g.decode(a, primed=True) for a in b.pick_iter(u, g.xp)]
+        out = [{n: d[n] for n in self._inputs} for d in out]
+        out.sort(key=lambda d: self._sort_key(self._key(d)))
+        return out
+
+    def _bdd_initial_inputs(self) -> list[dict]:
+        s = self._strategy
+        g = self._game
+        b = g.bdd
+        u = b.exist(g.y + s.mem_bits, s.init)
+        out = [{n: d[n] for n in self._inputs}
+               for d in (g.decode(a) for a in b.pick_iter(u, g.x))]
+        out.sort(key=lambda d: self._sort_key(self._key(d)))
+        return out
