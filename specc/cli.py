@@ -5,8 +5,10 @@
     specc synth FILE --emit python|c|json|dot|svg|png [-o OUT] [--form explicit|symbolic|auto]
                 [--seed N] [--no-minimize] [--prefix NAME] [--from ...] [-D ...] [--init ...]
                 [--backend ...]
+    specc convert FILE --to gr1|slugsin|structuredslugs [-o OUT] [--from ...] [-D ...]
 
-Exit status: 0 realizable (for `synth`: the controller was written), 1 unrealizable
+Exit status: 0 realizable (for `synth`: the controller was written; for `convert`:
+the file was written), 1 unrealizable
 (nothing is written), 2 invalid input or usage, 3 an
 internal error (a bug in specc: please report it).  Only this module prints;
 the library raises `SpeccError`s, which are rendered here with file, line,
@@ -33,6 +35,7 @@ __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT
 EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
 
 EMITS = ("python", "c", "json", "dot", "svg", "png")
+CONVERT_TO = ("gr1", "slugsin", "structuredslugs")
 AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 
 _SEMANTICS_TEXT = {
@@ -78,6 +81,18 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="emit the explicit machine as extracted, not minimised")
     s.add_argument("--prefix", default="ctrl", metavar="NAME",
                    help="c: the prefix of the C API (default ctrl: ctrl_reset, ctrl_step, ...)")
+    v = sub.add_parser("convert", help="write a spec in another format (gr1, slugsin, "
+                       "structuredslugs)")
+    v.add_argument("file", metavar="FILE", help="a spec, or - for standard input")
+    v.add_argument("--from", dest="fmt", choices=FORMATS, default=None, metavar="FORMAT",
+                   help="input format: " + ", ".join(FORMATS) + " (default: by extension)")
+    v.add_argument("--to", dest="to", required=True, choices=CONVERT_TO, metavar="FORMAT",
+                   help="output format: " + ", ".join(CONVERT_TO))
+    v.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a `const` of the spec (repeatable; --to slugsin and "
+                   "structuredslugs write the spec for these values)")
+    v.add_argument("-o", dest="out", default=None, metavar="OUT",
+                   help="output file (default: standard output)")
     return p
 
 
@@ -304,6 +319,42 @@ def _write(files) -> list[str]:
     return done
 
 
+def _convert(args) -> int:
+    """`specc convert`: Slugs' formats to readable .gr1, any spec to Slugs' formats."""
+    import hashlib
+
+    from specc.compiler import classify, elaborate
+    from specc.compiler.export_slugs import to_slugsin, to_structuredslugs
+    from specc.lang.printer import format_spec
+    from specc.lang.slugs_gr1 import to_gr1
+
+    defines = _defines(args.defines)
+    text, name = _read(args.file)
+    fmt = args.fmt or format_for(args.file)
+    if args.to == "gr1":
+        if defines:
+            raise SpeccUsageError("-D applies to --to slugsin and structuredslugs (a .gr1 "
+                                  "result keeps the constants)")
+        digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        base = name.replace("\\", "/").rsplit("/", 1)[-1]
+        header = [f"converted by specc {__version__} from {base} ({fmt}; sha256 {digest})"]
+        if fmt == "gr1":
+            out = format_spec(parse_as(fmt, text, name), header=header)
+        else:
+            header.append("the meaning is Slugs' (docs/formats.md); check it with "
+                          "`specc check` (default --init forall-exists, as Slugs)")
+            out = to_gr1(fmt, text, name, header=header)
+    else:
+        gr1 = classify(elaborate(parse_as(fmt, text, name), defines))
+        for w in gr1.warnings:
+            print(w.render(text), file=sys.stderr)
+        out = to_slugsin(gr1) if args.to == "slugsin" else to_structuredslugs(gr1)
+    _write([(_out(args), out)])
+    if args.out not in (None, "-"):
+        print(f"wrote     {args.out} ({args.to})", file=sys.stderr)
+    return EXIT_REALIZABLE
+
+
 def _val(v) -> str:
     return str(v).lower() if isinstance(v, bool) else str(v)
 
@@ -317,6 +368,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _check(args)
         if args.command == "synth":
             return _synth(args)
+        if args.command == "convert":
+            return _convert(args)
         raise SpeccUsageError(f"unknown command {args.command}")  # pragma: no cover
     except SpeccError as e:
         print(e.render(), file=sys.stderr)
