@@ -47,10 +47,12 @@ def render(message: str, loc: Location | None, source: str | None, *, kind: str 
     head = f"{loc}: {kind}: {message}"
     if not source or loc.line <= 0:
         return head
-    lines = source.splitlines()
+    # lines end at "\n" only, as the parser counts them (str.splitlines also splits at
+    # \r, \f, \v, \x1c-\x1e, \x85, \u2028 and \u2029, and would show the wrong line)
+    lines = source.split("\n")
     if loc.line > len(lines):
         return head
-    text = lines[loc.line - 1].rstrip("\n").expandtabs(1)
+    text = lines[loc.line - 1].rstrip("\r").expandtabs(1)
     col = max(loc.column, 1)
     width = 1
     if loc.end_line == loc.line and loc.end_column > loc.column:
