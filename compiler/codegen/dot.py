@@ -40,6 +40,7 @@ from .slugs_json import stamp
 __all__ = ["to_dot", "render", "GraphvizNotFound", "FORMATS"]
 
 FORMATS = ("svg", "png", "pdf")
+NL = "\\n"  # DOT's line break inside a label (kept as an escape, one line per statement)
 
 
 class GraphvizNotFound(SpeccError, RuntimeError):
@@ -105,7 +106,7 @@ def _inputs_text(shown: list[Variable], dicts: list[dict]) -> str:
     keys = sorted({tuple(d[v.name] for v in shown) for d in dicts}, key=_order)
     if len(keys) == 1:
         return _valuation(shown, dict(zip([v.name for v in shown], keys[0])))
-    return "\n".join(_cube_text(shown, c) for c in _cubes(shown, keys))
+    return NL.join(_cube_text(shown, c) for c in _cubes(shown, keys))
 
 
 def _stamp(game: Game) -> str:
@@ -141,7 +142,7 @@ def to_dot(machine: nx.DiGraph, game: Game, *, group_by: str | None = None,
         if not minimized:
             lines.append(_valuation(inputs, d["state"]))
         lines.append(_valuation(outputs, d["state"]))
-        dot.node(str(n), "\n".join(lines), peripheries="2" if d.get("initial") else "1")
+        dot.node(str(n), NL.join(lines), peripheries="2" if d.get("initial") else "1")
     for n in sorted(machine.nodes):
         d = machine.nodes[n]
         answer = _valuation(outputs, d["state"])
@@ -205,7 +206,7 @@ def _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized) -> 
     dot.node("reset", shape="point")
     for x in sorted(count, key=rank.get):
         nodes = "node" if count[x] == 1 else "nodes"
-        dot.node(f"g{rank[x]}", f"{_literal(var, x)}\n{count[x]} {nodes}",
+        dot.node(f"g{rank[x]}", f"{_literal(var, x)}{NL}{count[x]} {nodes}",
                  peripheries="2" if x in initial else "1")
     for x in sorted(initial, key=rank.get):
         k = initial[x]
