@@ -33,6 +33,7 @@ corpus, under both initial-condition readings).
 """
 from __future__ import annotations
 
+import itertools
 import re
 from dataclasses import dataclass, field
 
@@ -68,7 +69,8 @@ class Readable:
     spec: A.Spec
     notes: dict[int, list[str]] = field(default_factory=dict)
     footer: list[str] = field(default_factory=list)
-    integers: dict[str, tuple[int, int]] = field(default_factory=dict)  # recovered: lo, hi
+    # the recovered integers: name -> (lo, hi, the .gr1 names of the slugsin bits it replaces)
+    integers: dict[str, tuple[int, int, tuple[str, ...]]] = field(default_factory=dict)
 
 
 # ---- where each line of the source came from ----------------------------------------
@@ -140,6 +142,7 @@ class _Recovery:
         self.support_memo: dict[int, frozenset | None] = {}
         self.structural_memo: dict[int, bool] = {}
         self.nice_memo: dict[int, object] = {}
+        self.points_memo: dict = {}
         self.regrouped: set[int] = set()
         self._keep: list = []  # nodes whose id() is memoised must stay alive
         self.bit_defines: dict[tuple[str, int], str] = {}
@@ -242,23 +245,24 @@ class _Recovery:
                            "->": (full & ~a) | b, "<->": full & ~(a ^ b)}[op]
         return memo[id(e)]
 
-    def points(self, frame, full: bool = False):
+    def points(self, frame, full: bool = False) -> list[tuple[int, tuple[int, ...]]]:
         """(code point, values) for every point whose codes all encode values (`full`:
         every point, reading a code above hi - lo as the value it would encode)."""
-        widths = [self.ints[k[0]].width for k in frame]
-        total = sum(widths)
-        for k in range(1 << total):
-            vals, shift, ok = [], 0, True
-            for key, w in zip(frame, widths):
-                v = self.ints[key[0]]
-                code = (k >> shift) & ((1 << w) - 1)
-                shift += w
-                if code > v.hi - v.lo and not full:
-                    ok = False
-                    break
-                vals.append(v.lo + code)
-            if ok:
-                yield k, vals
+        key = (tuple(frame), full)
+        hit = self.points_memo.get(key)
+        if hit is not None:
+            return hit
+        ranges, offs, pos = [], [], 0
+        for name, _p in frame:
+            v = self.ints[name]
+            n = (1 << v.width) if full else v.hi - v.lo + 1
+            ranges.append([(c << pos, v.lo + c) for c in range(n)])
+            offs.append(pos)
+            pos += v.width
+        out = [(sum(k for k, _v in combo), tuple(v for _k, v in combo))
+               for combo in itertools.product(*ranges)]
+        self.points_memo[key] = out
+        return out
 
     # ---- printing a truth table as a comparison
     def predicate(self, e, sup: frozenset, loc: Location, full: bool = False):
@@ -268,7 +272,9 @@ class _Recovery:
         if sum(self.ints[k[0]].width for k in frame) > MAX_TABLE_BITS:
             return None
         tt = self.table(e, frame)
-        pts = [(vals, bool((tt >> k) & 1)) for k, vals in self.points(frame, full)]
+        width = sum(self.ints[k[0]].width for k in frame)
+        bits = format(tt, "b").zfill(1 << width)[::-1]  # bits[k]: the value at point k
+        pts = [(vals, bits[k] == "1") for k, vals in self.points(frame, full)]
         if all(t for _v, t in pts):
             return A.BoolLit(True, loc)
         if not any(t for _v, t in pts):
@@ -307,7 +313,10 @@ class _Recovery:
             op, c = rel
             pos = [self.term(k, loc) for k, s in zip(frame, signs) if s > 0]
             neg = [self.term(k, loc) for k, s in zip(frame, signs) if s < 0]
-            if neg and len(neg) < len(pos):  # the shorter side on the left
+            primed = lambda side: any(isinstance(t, A.Next) for t in side)  # noqa: E731
+            if neg and (len(neg) < len(pos) or (len(neg) == len(pos) and primed(neg)
+                                                  and not primed(pos))):
+                # the shorter side on the left, or the next value (`x' = x + 1`)
                 pos, neg, c, op = neg, pos, -c, _MIRROR_NEG[op]
             left, right = list(pos), list(neg)  # sum(left) - sum(right) op c
             if c > 0 or (c == 0 and not right):
@@ -783,7 +792,7 @@ def readable(fmt: str, text: str, file: str = "<input>") -> Readable:
                               "formats are structuredslugs and slugsin")
     section_of, comments, content, headers = _sections_of(text)
     items = list(imp.spec.items)
-    integers: dict[str, tuple[int, int]] = {}
+    integers: dict = {}
     dropped: dict[int, str] = {}  # item index -> why it is left out
     if fmt == "slugsin":
         items, integers, dropped = _recover(imp, items, section_of)
@@ -925,7 +934,7 @@ def _recover(imp, items: list, section_of):
     out = head + rest
     dropped = {len(head) + i: r for i, r in dropped_rest.items()}
     out, dropped = _unused_defines(out, dropped)
-    return out, {v.name: (v.lo, v.hi) for v in ints.values()}, dropped
+    return out, {v.name: (v.lo, v.hi, tuple(v.bits)) for v in ints.values()}, dropped
 
 
 def _rewrite_prop(rec: _Recovery, body):
