@@ -249,7 +249,8 @@ def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
         initial_inputs[block_of[n]].add(key)
     for b in sorted(number, key=number.get):
         ns = sorted(members[b], key=position.get)
-        goals = sorted({machine.nodes[n].get("goal", 0) for n in ns})
+        goals = sorted({g for n in ns
+                        for g in machine.nodes[n].get("goals", [machine.nodes[n].get("goal", 0)])})
         init = [dict(zip(inputs, k)) for k in sorted(initial_inputs.get(b, ()), key=_order)]
         m.add_node(number[b], state=dict(zip(outputs, view.held[rep[b]])), goal=goals[0],
                    goals=goals, members=ns, initial=bool(init), initial_inputs=init)

@@ -87,6 +87,7 @@ def moore_classes(m, outputs=None) -> int:
 def _same_graph(a, b):
     assert [a.nodes[n]["state"] for n in a] == [b.nodes[n]["state"] for n in b]
     assert [a.nodes[n]["initial_inputs"] for n in a] == [b.nodes[n]["initial_inputs"] for n in b]
+    assert [a.nodes[n]["goals"] for n in a] == [b.nodes[n]["goals"] for n in b]
     assert sorted(a.edges(data="inputs")) == sorted(b.edges(data="inputs"))
 
 
