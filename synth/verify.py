@@ -68,12 +68,13 @@ from specc.compiler import Game, Variable
 from .initial import canonical_semantics
 
 __all__ = [
-    "CHECKS", "Counterexample", "CheckResult", "Verification", "VerificationError",
+    "CHECKS", "NODE", "MEMORY", "Counterexample", "CheckResult", "Verification", "VerificationError",
     "verify_relation", "verify_strategy", "verify_machine", "check",
 ]
 
 CHECKS = ("wellformed", "initial", "moves", "safety", "fairness")
 NODE = "__node"  # key of the machine node in explicit counterexample states
+MEMORY = "__goal"  # key of the goal label (`goal` node attribute) in them
 
 
 # ---- results ----------------------------------------------------------------------
@@ -339,7 +340,7 @@ class _Loop:
         return path
 
     def successor(self, src: dict, t, within) -> dict:
-        nxt = _pick(self.b, self.b.let(src, t) & self.b.rename(within, self.to_next), self.nxt)
+        nxt = _pick(self.b, self.b.bdd.let(src, t) & self.b.rename(within, self.to_next), self.nxt)
         return {self.to_cur[k]: v for k, v in nxt.items() if k in self.to_cur}
 
 
@@ -537,7 +538,10 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
     variables = list(game.variables)
 
     def state(n) -> dict:
-        return {**machine.nodes[n].get("state", {}), NODE: n}
+        out = {**machine.nodes[n].get("state", {}), NODE: n}
+        if "goal" in machine.nodes[n]:
+            out[MEMORY] = machine.nodes[n]["goal"]
+        return out
 
     # wellformed: every node assigns every variable a value of its type
     codes = {v.name: {(type(d), d): v.encode(d) for d in v.domain()} for v in variables}

@@ -1,0 +1,712 @@
+"""The independent strategy verifier (`specc.synth.verify`).
+
+1. Extracted strategies pass, symbolic and explicit, for the examples (every
+   initial reading under which they are realizable) and for random realizable
+   specs drawn by `specgen.py`.
+2. Injected faults are caught: mutants of extracted strategies (an output
+   flipped, a transition redirected or dropped, the memory changed, an initial
+   state added or removed) are judged by a ground truth that shares no code with
+   the verifier, and the verifier must reject exactly the mutants that violate
+   the spec, check by check, and accept the harmless ones.
+
+The ground truth (`ground_truth`) evaluates the spec's IR formulas on explicit
+values with the oracle's evaluator (`oracle.py`, no BDDs, no bits), walks the
+machine's reachable steps for the initial, moves and safety checks, and decides
+fairness by turning the closed loop into a one-player parity game (the oracle's
+counter reduction of GR(1) to three priorities) solved by Zielonka's algorithm.
+A mutated symbolic relation is first enumerated into a machine by brute force
+(`enumerate_relation`, every state and memory value).  Counterexamples the
+verifier gives are replayed against the ground truth too.
+"""
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import random
+from collections import deque
+
+import networkx as nx
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import oracle
+import specgen
+from specc import SpeccError
+from specc.compiler import build_game, classify, compile_text, elaborate
+from specc.lang import parse
+from specc.synth import SEMANTICS, solve
+from specc.synth.strategy import MEMORY, explicit, extract
+from specc.synth.verify import (CHECKS, NODE, Verification, VerificationError, check,
+                                verify_machine, verify_relation, verify_strategy)
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+EXAMPLES = sorted(p.name for p in (ROOT / "examples").glob("*.gr1"))
+SETTINGS = dict(derandomize=True, database=None, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+# ---- building blocks ---------------------------------------------------------------
+
+@dataclasses.dataclass
+class Case:
+    text: str
+    gr1: object
+    game: object
+    sem: str
+    strategy: object
+    machine: nx.DiGraph
+    ex: oracle.ExplicitGame
+
+
+def make_case(text: str, sem: str, seed: int = 0, backend: str = "cudd") -> Case | None:
+    gr1 = classify(elaborate(parse(text)))
+    game = build_game(gr1, backend=backend)
+    sol = solve(game, init=sem)
+    if not sol.realizable:
+        return None
+    strategy = extract(game, sol, seed=seed)
+    return Case(text, gr1, game, sem, strategy, explicit(strategy), oracle.ExplicitGame(gr1))
+
+
+def verdicts(result: Verification) -> dict[str, bool]:
+    """check name -> violated?"""
+    return {name: not c.passed for name, c in result.checks.items()}
+
+
+# ---- the ground truth ----------------------------------------------------------------
+
+def _well_formed(ex: oracle.ExplicitGame, machine: nx.DiGraph) -> bool:
+    for n in machine.nodes:
+        values = machine.nodes[n].get("state", {})
+        for v in ex.variables:
+            x = values.get(v.name)
+            if not any(x == d and type(x) is type(d) for d in v.domain()):
+                return False
+    return True
+
+
+def ground_truth(ex: oracle.ExplicitGame, machine: nx.DiGraph, sem: str) -> dict[str, bool]:
+    """check name -> violated?, decided on explicit values without BDDs."""
+    if not _well_formed(ex, machine):
+        return {name: True for name in CHECKS}
+    state = {n: tuple(machine.nodes[n]["state"][v.name] for v in ex.variables)
+             for n in machine.nodes}
+    out = {"wellformed": False}
+
+    # initial: the nodes the environment can start in, and the reading's coverage
+    starts = [n for n in machine.nodes if machine.nodes[n].get("initial")
+              and ex.theta_e(state[n])]
+    covered = {state[n] for n in starts}
+    if not all(ex.theta_s(state[n]) for n in starts):
+        out["initial"] = True
+    elif sem == "forall-exists":
+        out["initial"] = not all(any(ex.join(xv, yv) in covered for yv in ex.sys_values)
+                                 for xv in ex.env_values
+                                 if ex.theta_e(ex.join(xv, ex.sys_values[0])))
+    elif sem == "forall-forall":
+        out["initial"] = not all(s in covered for s in ex.states
+                                 if ex.theta_e(s) and ex.theta_s(s))
+    elif sem == "exists-forall":
+        out["initial"] = not any(all(ex.join(xv, yv) in covered for xv in ex.env_values
+                                     if ex.theta_e(ex.join(xv, yv)))
+                                 for yv in ex.sys_values)
+    else:
+        out["initial"] = not covered
+
+    # moves and safety: the steps with a legal input, from the reachable nodes
+    env_moves = ex.__dict__.setdefault("_env_moves", {})  # memoised per spec
+    labels = ex.__dict__.setdefault("_labels", {})
+
+    def label(s, t):
+        """(sys safety, env goals, sys goals) on the step s -> t."""
+        if (s, t) not in labels:
+            c, n = ex.cur(s), ex.cur(t)
+            labels[s, t] = (all(oracle.evaluate(f, c, n) for f in ex.sys_safety),
+                            [oracle.evaluate(f, c, n) for f in ex.env_goals],
+                            [oracle.evaluate(f, c, n) for f in ex.sys_goals])
+        return labels[s, t]
+
+    steps = {}  # u -> [v] along legal inputs
+    seen, queue = set(starts), deque(starts)
+    stuck = unsafe = False
+    while queue:
+        u = queue.popleft()
+        s = state[u]
+        if s not in env_moves:
+            env_moves[s] = set(ex.env_moves(s))
+        legal = env_moves[s]
+        steps[u] = []
+        answered = set()
+        for v in machine.successors(u):
+            xv = ex.env_part(state[v])
+            if xv not in legal:
+                continue
+            answered.add(xv)
+            steps[u].append(v)
+            if not label(s, state[v])[0]:
+                unsafe = True
+            if v not in seen:
+                seen.add(v)
+                queue.append(v)
+        if answered != legal:
+            stuck = True
+    out["moves"], out["safety"] = stuck, unsafe
+
+    # fairness: the environment (owning every node) wins the one-player parity game
+    # iff some play meets every env goal infinitely often and some sys goal finitely often
+    ne, ns = len(ex.env_goals), len(ex.sys_goals)
+    g = nx.DiGraph()
+    g.add_node(oracle.SYS_WINS, player=oracle.ENV, priority=0)
+    g.add_edge(oracle.SYS_WINS, oracle.SYS_WINS)
+    roots = [("N", n, 0, 0, 0) for n in starts]
+    todo = deque(roots)
+    for r in roots:
+        g.add_node(r, player=oracle.ENV, priority=0)
+    while todo:
+        node = todo.popleft()
+        _, u, i, j, _p = node
+        if not steps[u]:
+            g.add_edge(node, oracle.SYS_WINS)  # no infinite play from here
+        for v in steps[u]:
+            _safe, env_goals, sys_goals = label(state[u], state[v])
+            env_ok, sys_ok = env_goals[i], sys_goals[j]
+            i2, j2 = ((i + 1) % ne if env_ok else i), ((j + 1) % ns if sys_ok else j)
+            p = 2 if sys_ok and j + 1 == ns else 1 if env_ok and i + 1 == ne else 0
+            w = ("N", v, i2, j2, p)
+            if w not in g:
+                g.add_node(w, player=oracle.ENV, priority=p)
+                todo.append(w)
+            g.add_edge(node, w)
+    _w0, w1 = oracle.zielonka(g)
+    out["fairness"] = any(r in w1 for r in roots)
+    return out
+
+
+def enumerate_relation(case: Case, relation, init) -> nx.DiGraph:
+    """The machine of a symbolic relation, by brute force over states and memory."""
+    game, mem = case.game, case.strategy.memory
+    b = game.bdd
+    cur = game.x + game.y + mem.bits
+    nxt = game.xp + game.yp + mem.next_bits
+    to_cur = dict(zip(nxt, cur))
+    g = nx.DiGraph()
+
+    def key(a):
+        return tuple(sorted(a.items()))
+
+    def add(a, initial):
+        k = key(a)
+        if k not in g:
+            values = game.decode(a)
+            g.add_node(k, state=values, goal=mem.decode(a) if mem.nbits else 0,
+                       initial=initial, bits=a)
+        elif initial:
+            g.nodes[k]["initial"] = True
+        return k
+
+    todo = [add(dict(a), True) for a in b.pick_iter(init, cur)]
+    done = set()
+    while todo:
+        k = todo.pop()
+        if k in done:
+            continue
+        done.add(k)
+        a = g.nodes[k]["bits"]
+        succ = b.bdd.let(a, relation)
+        for c in b.pick_iter(succ, nxt):
+            w = add({to_cur[n]: v for n, v in c.items()}, False)
+            g.add_edge(k, w)
+            todo.append(w)
+    return g
+
+
+# ---- counterexamples replayed --------------------------------------------------------
+
+def replay(case: Case, machine: nx.DiGraph, result: Verification) -> None:
+    """Every counterexample of an explicit check is a real play of the machine."""
+    ex = case.ex
+    for c in result.failures:
+        cx = c.counterexample
+        if cx is None or not cx.trace:
+            continue
+        nodes = [s[NODE] for s in cx.trace]
+        assert machine.nodes[nodes[0]]["initial"], c.name
+        for s in cx.trace:
+            assert {k: v for k, v in s.items() if k not in (NODE, MEMORY)} == \
+                machine.nodes[s[NODE]]["state"]
+        for u, v in zip(nodes, nodes[1:]):
+            assert machine.has_edge(u, v), (c.name, u, v)
+        val = [tuple(s[v.name] for v in ex.variables) for s in cx.trace]
+        for s, t in zip(val, val[1:]):
+            assert ex.env_part(t) in ex.env_moves(s), (c.name, "an illegal input in the trace")
+        if c.name == "safety":
+            s, t = val[-2], val[-1]
+            assert ex.sys_part(t) not in ex.sys_moves(s, ex.env_part(t))
+        elif c.name == "moves":
+            xv = tuple(cx.inputs[v.name] for v in ex.env_vars)
+            assert xv in ex.env_moves(val[-1])
+            assert all(tuple(machine.nodes[w]["state"][v.name] for v in ex.env_vars) != xv
+                       for w in machine.successors(nodes[-1]))
+        elif c.name == "fairness":
+            assert machine.has_edge(nodes[-1], nodes[cx.loop])
+            cycle = list(zip(val[cx.loop:], val[cx.loop + 1:] + [val[cx.loop]]))
+            assert ex.env_part(val[cx.loop]) in ex.env_moves(val[-1])
+            cur = [(ex.cur(s), ex.cur(t)) for s, t in cycle]
+            for f in ex.env_goals:
+                assert any(oracle.evaluate(f, a, b) for a, b in cur), "an env goal is missing"
+            j = [name for name, _u in case.game.sys_justice].index(cx.goal)
+            assert not any(oracle.evaluate(ex.sys_goals[j], a, b) for a, b in cur)
+
+
+# ---- 1. extracted strategies pass ------------------------------------------------------
+
+def _assert_passes(result: Verification) -> None:
+    assert result.passed, result.report()
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_examples_pass(name):
+    path = ROOT / "examples" / name
+    game = compile_text(path.read_text(), str(path))
+    realizable = 0
+    for sem in SEMANTICS:
+        sol = solve(game, init=sem)
+        if not sol.realizable:
+            continue
+        realizable += 1
+        strategy = extract(game, sol)
+        assert check(strategy).passed  # raises VerificationError with the report
+        if name == "hsr_delivery.gr1" and sem != SEMANTICS[0]:
+            continue  # the explicit machine has 10^4 states: one reading is enough
+        assert check(explicit(strategy), game=game, init=sem).passed
+    assert realizable
+
+
+def test_random_realizable_specs_pass():
+    count = {"specs": 0}
+
+    @settings(max_examples=120, **SETTINGS)
+    @given(specgen.specs(), st.sampled_from(SEMANTICS), st.integers(0, 3))
+    def run(text, sem, seed):
+        case = make_case(text, sem, seed)
+        if case is None:  # not `assume`: its exception would keep the BDDs in a cycle
+            return
+        count["specs"] += 1
+        _assert_passes(verify_strategy(case.strategy))
+        _assert_passes(verify_machine(case.game, case.machine, init=sem))
+        assert not any(ground_truth(case.ex, case.machine, sem).values()), text
+
+    run()
+    assert count["specs"] >= 60
+
+
+def test_autoref_backend():
+    @settings(max_examples=20, **SETTINGS)
+    @given(specgen.specs())
+    def run(text):
+        case = make_case(text, "forall-exists", backend="autoref")
+        if case is None:
+            return
+        _assert_passes(verify_strategy(case.strategy))
+        _assert_passes(verify_machine(case.game, case.machine))
+
+    run()
+
+
+# ---- 2. injected faults ------------------------------------------------------------------
+
+def _other_value(rng: random.Random, var, value):
+    return rng.choice([d for d in var.domain() if d != value])
+
+
+MACHINE_FAULTS = ("output", "redirect", "cycle", "drop", "initial", "goal", "input")
+RELATION_FAULTS = ("output", "memory", "redirect", "drop", "init-drop", "init-add", "freeze")
+
+
+def mutate_machine(case: Case, rng: random.Random, kind: str) -> tuple[str, nx.DiGraph]:
+    """One fault of `kind` in a copy of the explicit machine."""
+    m = case.machine.copy()
+    for n in m.nodes:
+        m.nodes[n]["state"] = dict(m.nodes[n]["state"])
+    nodes = sorted(m.nodes)
+    edges = sorted(m.edges)
+    ins = [v for v in case.game.variables if v.owner == "env"]
+    outs = [v for v in case.game.variables if v.owner == "sys"]
+    if not nodes:  # no initial state (e.g. an unsatisfiable initial condition)
+        return "none", m
+    if kind in ("redirect", "cycle") and edges:
+        # to another node on the same inputs; "cycle": one that leads back to u
+        u, v = rng.choice(edges)
+        inputs = {w.name: m.nodes[v]["state"][w.name] for w in ins}
+        same = [w for w in nodes if w != v
+                and all(m.nodes[w]["state"][k] == x for k, x in inputs.items())]
+        if kind == "cycle":
+            back = nx.ancestors(m, u) | {u}
+            same = [w for w in same if w in back] or same
+        if same:
+            m.remove_edge(u, v)
+            m.add_edge(u, rng.choice(same))
+            return "redirect", m
+        kind = "drop"
+    if kind == "drop" and edges:
+        m.remove_edge(*rng.choice(edges))
+        return kind, m
+    if kind == "initial":
+        n = rng.choice(nodes)
+        m.nodes[n]["initial"] = not m.nodes[n]["initial"]
+        return kind, m
+    if kind == "goal":  # a label only: never changes behaviour
+        n = rng.choice(nodes)
+        m.nodes[n]["goal"] = rng.randrange(4)
+        return kind, m
+    var = rng.choice(ins if kind == "input" else outs)
+    n = rng.choice(nodes)
+    m.nodes[n]["state"][var.name] = _other_value(rng, var, m.nodes[n]["state"][var.name])
+    return ("input" if kind == "input" else "output"), m
+
+
+def _cube(game, bits: dict, primed: bool = False):
+    b = game.bdd
+    u = b.true
+    for k, on in bits.items():
+        v = b.var(k + "'" if primed else k)
+        u &= v if on else ~v
+    return u
+
+
+def mutate_relation(case: Case, rng: random.Random, kind: str):
+    """One fault of `kind` in the symbolic strategy: (kind, relation, init)."""
+    s, game, m = case.strategy, case.game, case.machine
+    mem = s.memory
+    n_goals = len(game.sys_justice)
+    b = game.bdd
+    rel, init = s.relation, s.init
+    edges = sorted(m.edges)
+
+    def node_bits(n):
+        st_ = m.nodes[n]["state"]
+        bits = {}
+        for v in game.variables:
+            bits.update(v.encode(st_[v.name]))
+        if mem.nbits:
+            bits.update(mem.encode(m.nodes[n]["goal"]))
+        return bits
+
+    if kind == "freeze":  # the memory never changes
+        if not mem.nbits:
+            return kind, rel, init
+        same = b.true
+        for c, p in zip(mem.bits, mem.next_bits):
+            same &= ~b.xor(b.var(c), b.var(p))
+        return kind, b.exist(mem.next_bits, rel) & same, init
+    if kind == "init-add":
+        values = {v.name: rng.choice(v.domain()) for v in game.variables}
+        bits = {}
+        for v in game.variables:
+            bits.update(v.encode(values[v.name]))
+        if mem.nbits:
+            bits.update(mem.encode(rng.randrange(n_goals)))
+        return kind, rel, init | _cube(game, bits)
+    if kind == "init-drop":
+        starts = sorted(n for n in m.nodes if m.nodes[n]["initial"])
+        if not starts:
+            return "none", rel, init
+        return kind, rel, init & ~_cube(game, node_bits(rng.choice(starts)))
+    if not edges:
+        return "none", rel, init
+    u, v = rng.choice(edges)
+    ub, vb = node_bits(u), node_bits(v)
+    x_names = set(game.x)
+    point = _cube(game, ub) & _cube(game, {k: x for k, x in vb.items() if k in x_names},
+                                    primed=True)
+    rest = rel & ~point
+    if kind == "drop":
+        return kind, rest, init
+    target = dict(vb)
+    if kind == "memory":
+        if n_goals < 2:
+            return kind, rel, init
+        target.update(mem.encode(_other_value(rng, mem, m.nodes[v]["goal"])))
+    elif kind == "redirect":
+        inputs = {w.name: m.nodes[v]["state"][w.name] for w in game.variables if w.owner == "env"}
+        same = [w for w in sorted(m.nodes) if w != v
+                and all(m.nodes[w]["state"][k] == x for k, x in inputs.items())]
+        if not same:
+            return "drop", rest, init
+        target = node_bits(rng.choice(same))
+    else:  # output: another value of one output on this step
+        outs = [w for w in game.variables if w.owner == "sys"]
+        var = rng.choice(outs)
+        values = dict(m.nodes[v]["state"])
+        values[var.name] = _other_value(rng, var, values[var.name])
+        for w in game.variables:
+            target.update(w.encode(values[w.name]))
+    y_names = set(game.y) | set(mem.bits)
+    new = point & _cube(game, {k: x for k, x in target.items() if k in y_names}, primed=True)
+    return kind, rest | new, init
+
+
+def judge_machine(case: Case, kind: str, mutant: nx.DiGraph, tally: dict) -> None:
+    """The verifier rejects the mutant exactly when, and for the reasons, it is wrong."""
+    truth = ground_truth(case.ex, mutant, case.sem)
+    result = verify_machine(case.game, mutant, init=case.sem)
+    got = verdicts(result)
+    assert got == truth, f"machine {kind}: verifier {got}, ground truth {truth}\n" \
+                         f"{case.text}{result.report()}"
+    replay(case, mutant, result)
+    _count(tally, "machine " + kind, truth)
+    if any(truth.values()):
+        with pytest.raises(VerificationError):
+            check(mutant, game=case.game, init=case.sem)
+
+
+def judge_relation(case: Case, kind: str, rel, init, tally: dict) -> None:
+    machine = enumerate_relation(case, rel, init)
+    truth = ground_truth(case.ex, machine, case.sem)
+    mem = case.strategy.memory
+    result = verify_relation(case.game, rel, init, memory=mem, init=case.sem)
+    got = verdicts(result)
+    assert got == truth, f"relation {kind}: verifier {got}, ground truth {truth}\n" \
+                         f"{case.text}{result.report()}"
+    # the explicit verifier agrees on the enumerated machine
+    assert verdicts(verify_machine(case.game, machine, init=case.sem)) == truth, \
+        (kind, case.text)
+    _replay_symbolic(case, rel, init, result)
+    _count(tally, "relation " + kind, truth)
+    if any(truth.values()):
+        with pytest.raises(VerificationError):
+            check(dataclasses.replace(case.strategy, relation=rel, init=init), init=case.sem)
+
+
+def _count(tally: dict, kind: str, truth: dict) -> None:
+    bad = any(truth.values())
+    tally[kind, bad] = tally.get((kind, bad), 0) + 1
+    tally["violating" if bad else "harmless"] = tally.get("violating" if bad else "harmless",
+                                                          0) + 1
+    for name in CHECKS:
+        if truth[name]:
+            tally[name] = tally.get(name, 0) + 1
+
+
+def _summary(tally: dict) -> str:
+    return ", ".join(f"{k}: {n}" for k, n in sorted(tally.items(), key=str))
+
+
+def test_mutants_of_random_specs():
+    """Faults in the strategies of random specs, machines and relations."""
+    tally: dict = {}
+
+    @settings(max_examples=200, **SETTINGS)
+    @given(specgen.specs(), st.sampled_from(SEMANTICS), st.booleans(),
+           st.sampled_from(MACHINE_FAULTS), st.sampled_from(RELATION_FAULTS),
+           st.integers(0, 2**32 - 1))
+    def run(text, sem, on_machine, mfault, rfault, seed):
+        case = make_case(text, sem)
+        if case is None:  # unrealizable under this reading
+            return
+        rng = random.Random(seed)
+        if on_machine:
+            judge_machine(case, *mutate_machine(case, rng, mfault), tally)
+        else:
+            judge_relation(case, *mutate_relation(case, rng, rfault), tally)
+
+    run()
+    print("random-spec mutants:", _summary(tally))
+    assert tally.get("violating", 0) >= 40 and tally.get("harmless", 0) >= 30, tally
+    for name in ("initial", "moves", "safety"):
+        assert tally.get(name, 0) >= 5, (name, _summary(tally))
+    assert not tally.get(("machine goal", True)), "a goal label is not behaviour"
+
+
+CURATED = {
+    "arbiter": (ROOT / "examples" / "arbiter.gr1").read_text(),
+    "grid_robot": (ROOT / "examples" / "grid_robot.gr1").read_text(),
+    "until": (ROOT / "examples" / "until.gr1").read_text(),
+    "ring": None,  # RING below
+}
+
+
+def test_mutants_of_the_examples():
+    """Faults in the strategies of the small examples, which have several goals."""
+    tally: dict = {}
+    cases: dict = {}
+
+    def case_of(name, sem):
+        if (name, sem) not in cases:
+            cases[name, sem] = make_case(CURATED[name] or RING, sem)
+        return cases[name, sem]
+
+    @settings(max_examples=160, **SETTINGS)
+    @given(st.sampled_from(sorted(CURATED)), st.sampled_from(("forall-exists", "exists-exists")),
+           st.booleans(), st.sampled_from(MACHINE_FAULTS), st.sampled_from(RELATION_FAULTS),
+           st.integers(0, 2**32 - 1))
+    def run(name, sem, on_machine, mfault, rfault, seed):
+        case = case_of(name, sem)
+        rng = random.Random(seed)
+        if on_machine:
+            judge_machine(case, *mutate_machine(case, rng, mfault), tally)
+        else:
+            judge_relation(case, *mutate_relation(case, rng, rfault), tally)
+
+    run()
+    cases.clear()
+    print("example mutants:", _summary(tally))
+    assert tally.get("violating", 0) >= 40 and tally.get("harmless", 0) >= 20, tally
+    for name in ("initial", "moves", "safety", "fairness"):
+        assert tally.get(name, 0) >= 5, (name, _summary(tally))
+
+
+def _replay_symbolic(case: Case, rel, init, result: Verification) -> None:
+    """A symbolic counterexample is a play of the relation from an initial state."""
+    game, mem = case.game, case.strategy.memory
+    b = game.bdd
+
+    def bits(s, primed=False):
+        out = {}
+        for v in game.variables:
+            if s[v.name] is None:
+                return None
+            out.update(v.encode(s[v.name]))
+        if mem.nbits:
+            out.update(mem.encode(s[MEMORY]))
+        return {k + "'" if primed else k: x for k, x in out.items()}
+
+    for c in result.failures:
+        cx = c.counterexample
+        if cx is None or not cx.trace:
+            continue
+        first = bits(cx.trace[0])
+        assert b.bdd.let(first, init & game.env_init) == b.true, c.name
+        steps = list(zip(cx.trace, cx.trace[1:]))
+        if cx.loop is not None:
+            steps.append((cx.trace[-1], cx.trace[cx.loop]))
+        for s, t in steps:
+            a, n = bits(s), bits(t, primed=True)
+            if n is None:  # an output outside its range: only the unsafe last step
+                assert c.name == "safety"
+                continue
+            assert b.bdd.let({**a, **n}, rel & game.rho_env) == b.true, c.name
+
+
+# ---- hand-made faults with known answers ---------------------------------------------------
+
+RING = """
+env go : bool
+sys pos : 0..3
+guarantee always pos' = pos | pos' = pos + 1 | pos' = pos - 1
+guarantee always eventually pos = 0
+guarantee always eventually pos = 3
+"""
+
+
+def _ring_case():
+    case = make_case(RING, "forall-exists")
+    assert case is not None
+    return case
+
+
+def test_a_machine_that_stops_moving_is_unfair():
+    case = _ring_case()
+    m = case.machine.copy()
+    # from every node at pos 3 that leaves it, stay at pos 3 instead
+    for u in list(m.nodes):
+        if m.nodes[u]["state"]["pos"] != 3:
+            continue
+        for v in list(m.successors(u)):
+            w = next((w for w in m.nodes if m.nodes[w]["state"] ==
+                      {**m.nodes[v]["state"], "pos": 3}), None)
+            if w is not None and w != v:
+                m.remove_edge(u, v)
+                m.add_edge(u, w)
+    result = verify_machine(case.game, m)
+    assert verdicts(result) == ground_truth(case.ex, m, "forall-exists")
+    assert not result.checks["fairness"].passed, result.report()
+    cx = result.checks["fairness"].counterexample
+    assert cx.loop is not None and cx.goal == case.game.sys_justice[0][0]
+    assert all(s["pos"] == 3 for s in cx.trace[cx.loop:])
+    replay(case, m, result)
+
+
+def test_a_jump_breaks_safety_and_the_message_names_the_guarantee():
+    case = _ring_case()
+    s = case.strategy
+    game = case.game
+    # at pos = 0 with memory 0 answer every input with pos' = 2 (a jump)
+    b = game.bdd
+    at0 = game.encode({"pos": 0})
+    to2 = game.encode({"pos": 2}, primed=True)
+    rel = (s.relation & ~at0) | (b.exist(game.yp, s.relation & at0) & to2)
+    result = verify_relation(game, rel, s.init, memory=s.memory)
+    assert not result.checks["safety"].passed
+    cx = result.checks["safety"].counterexample
+    assert cx.trace[-2]["pos"] == 0 and cx.trace[-1]["pos"] == 2
+    name = game.spec.part("sys", "safety")[0].name
+    assert f"`{name}`" in cx.message
+    with pytest.raises(VerificationError) as info:
+        check(dataclasses.replace(s, relation=rel))
+    err = info.value
+    del info  # the traceback holds this frame: no reference cycle through the BDDs
+    assert isinstance(err, RuntimeError) and not isinstance(err, SpeccError)
+    assert "bug in specc" in str(err) and "safety" in str(err)
+    assert err.result is not None and err.render().startswith("internal error")
+    err.__traceback__ = None
+
+
+def test_wrong_initial_reading_is_caught():
+    # realizable under forall-exists with y := x, but under forall-forall every
+    # initial state allowed by both must be an initial state of the controller
+    text = "env x : bool\nsys y : bool\nguarantee init y <-> x\nguarantee always y' <-> x'\n"
+    case = make_case(text, "forall-exists")
+    assert verify_strategy(case.strategy).passed
+    assert verify_strategy(case.strategy, init="exists-exists").passed
+    r = verify_strategy(case.strategy, init="exists-forall")
+    assert not r.checks["initial"].passed
+    # drop the initial state for x = true
+    game, s = case.game, case.strategy
+    init = s.init & ~game.encode({"x": True})
+    r = verify_relation(game, s.relation, init, memory=s.memory)
+    assert not r.checks["initial"].passed
+    assert "x=true" in r.checks["initial"].counterexample.message
+
+
+def test_nondeterminism_is_checked_on_every_branch():
+    case = _ring_case()
+    game, s = case.game, case.strategy
+    # allow any move rho_s allows: some of them wander away from the goals forever
+    rel = game.rho_sys & game.rho_env
+    r = verify_relation(game, rel, game.encode({"go": False, "pos": 0}) |
+                        game.encode({"go": True, "pos": 0}), memory=None)
+    assert r.checks["safety"].passed and r.checks["moves"].passed
+    assert not r.checks["fairness"].passed
+    cx = r.checks["fairness"].counterexample
+    assert cx.loop is not None
+
+
+def test_malformed_machine():
+    case = _ring_case()
+    m = case.machine.copy()
+    n = next(iter(m.nodes))
+    m.nodes[n]["state"] = {**m.nodes[n]["state"], "pos": 7}
+    r = verify_machine(case.game, m)
+    assert not r.checks["wellformed"].passed
+    assert "pos" in r.checks["wellformed"].counterexample.message
+    assert not r.passed
+
+
+def test_stray_bits_are_malformed():
+    case = _ring_case()
+    game, s = case.game, case.strategy
+    game.bdd.declare(["__stray"])
+    r = verify_relation(game, s.relation & game.bdd.var("__stray"), s.init, memory=s.memory)
+    assert not r.checks["wellformed"].passed and not r.passed
+
+
+def test_environment_deadlock_is_not_a_failure():
+    # the environment promises x stays false, then is free to set it: a state with
+    # x true has no legal input; the controller need not answer there
+    text = "env x : bool\nsys y : bool\nassume always !x\nguarantee always eventually y\n"
+    case = make_case(text, "forall-exists")
+    assert verify_strategy(case.strategy).passed
+    assert verify_machine(case.game, case.machine).passed
+    assert case.machine.graph["dead_ends"]
