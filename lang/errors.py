@@ -8,6 +8,7 @@ lark does (`ConfigurationError(LarkError, ValueError)`), so callers that catch
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 __all__ = [
@@ -40,6 +41,9 @@ class Location:
         return self.file
 
 
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")
+
+
 def render(message: str, loc: Location | None, source: str | None, *, kind: str = "error") -> str:
     """Format `message` as `file:line:col: kind: message` plus the line and a caret."""
     if loc is None:
@@ -52,7 +56,9 @@ def render(message: str, loc: Location | None, source: str | None, *, kind: str 
     lines = source.split("\n")
     if loc.line > len(lines):
         return head
-    text = lines[loc.line - 1].rstrip("\r").expandtabs(1)
+    # one column per character, as the parser counts: tabs and other control characters
+    # are shown as one space each, so the caret stays under its column
+    text = _CONTROL.sub(" ", lines[loc.line - 1].rstrip("\r"))
     col = max(loc.column, 1)
     width = 1
     if loc.end_line == loc.line and loc.end_column > loc.column:
