@@ -27,7 +27,7 @@ from specc import __version__
 from specc.compiler import compile_spec
 from specc.lang import SpeccError, SpeccUsageError
 from specc.lang.slugs import FORMATS, format_for, parse_as
-from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve
+from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve, vacuity
 from specc.synth.verify import VerificationError as _VerificationError
 
 __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
@@ -167,6 +167,10 @@ def _check(args) -> int:
     sol = solve(game, init=sem, early_stop=True)
     t3 = time.perf_counter()
     timings["fixpoint"] = t3 - t2
+    vac = vacuity.check(game, sol)  # initial states where the environment cannot move
+    if vac is not None:
+        print(vac.diagnostic().render(text), file=sys.stderr)
+    warnings = list(game.warnings) + ([vac.diagnostic()] if vac is not None else [])
     shape = game.shape()
     if args.json:
         out = {
@@ -176,8 +180,11 @@ def _check(args) -> int:
             "backend": args.backend, "init_semantics": sem, "variables": _variables(game),
             "shape": shape, "z_rounds": sol.z_rounds,
             "warnings": [{"message": w.message, "line": w.loc.line if w.loc else None,
-                          "column": w.loc.column if w.loc else None} for w in game.warnings],
+                          "column": w.loc.column if w.loc else None} for w in warnings],
             "witness": sol.witness, "version": __version__,
+            "vacuous": None if vac is None else {
+                "initial_states": vac.count, "example": vac.state,
+                "blocking": [n for n, _loc in vac.blocking], "only_reason": vac.only_reason},
         }
         print(json.dumps(out, sort_keys=True))
     else:
@@ -192,6 +199,8 @@ def _check(args) -> int:
         print(f"init      {sem}: {_SEMANTICS_TEXT[sem]}")
         print(f"backend   {args.backend}")
         verdict = "REALIZABLE" if sol.realizable else "UNREALIZABLE"
+        if vac is not None and vac.only_reason:
+            verdict += " (vacuously: the environment cannot move from the initial state)"
         print(f"verdict   {verdict}")
         if not sol.realizable and sol.witness:
             shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())

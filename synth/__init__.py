@@ -5,7 +5,8 @@ fixpoint and returns a `Solution` with the winning region and the iterates
 kept for strategy extraction.  Imports only `specc.compiler` (its `Game`).
 """
 from .gr1 import Iterates, Solution, cpre, solve
+from . import vacuity
 from .initial import ALIASES, SEMANTICS, canonical_semantics, check_initial
 
 __all__ = ["solve", "cpre", "Solution", "Iterates", "SEMANTICS", "ALIASES",
-           "canonical_semantics", "check_initial"]
+           "canonical_semantics", "check_initial", "vacuity"]

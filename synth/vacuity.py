@@ -1,0 +1,146 @@
+"""Initial states from which the environment cannot move: realizability "for free".
+
+A state from which no next input satisfies the environment's safety `rho_e` is
+won by the system (the environment has broken its promise: `docs/semantics.md`).
+An unprimed formula under `always` in an assumption (Slugs: a formula in
+`[ENV_TRANS]` without primes) constrains the current state too, so an initial
+state that violates it has no legal environment move, and a spec can be
+realizable for that reason alone.  Slugs reads such specs the same way and says
+nothing; specc gives the same verdict and says so:
+
+    dead    = dom & !(exists x'. rho_e)                 no legal environment move
+    initial = theta_e & theta_s & dom                   allowed by both initial conditions
+
+`check(game, solution)` returns `None` when the spec is unrealizable or no
+initial state is dead; otherwise a `Vacuity` with how many initial states are
+dead, one of them, the environment safety constraints that block it (a
+minimal set: each alone if one suffices, else a subset none of whose members
+can be dropped), and whether the verdict depends on them: the initial
+condition of the chosen reading is checked once more with the dead states
+counted as lost for the system (`W & !dead`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from specc.compiler import Game
+from specc.lang.errors import Diagnostic, Location
+
+from .gr1 import Solution
+from .initial import check_initial
+
+__all__ = ["Vacuity", "check"]
+
+
+@dataclass
+class Vacuity:
+    """Initial states without a legal environment move, and why."""
+
+    count: int  # initial states (over inputs and outputs) without a legal env move
+    state: dict  # one of them, in spec values
+    blocking: list[tuple[str, Location | None]]  # the env safety constraints that block it
+    only_reason: bool  # the verdict holds only because of these states
+    semantics: str
+    witness: dict | None = None  # for only_reason: what fails when they are counted as lost
+    extra: dict = field(default_factory=dict)
+
+    def message(self) -> str:
+        shown = ", ".join(f"{k}={_val(v)}" for k, v in self.state.items()) or "(no variables)"
+        names = ", ".join(f"`{n}`" + (f" (line {loc.line})" if loc and loc.line
+                                      and "line" not in n else "") for n, loc in self.blocking)
+        many = (f"{self.count} initial states allowed by the initial conditions have"
+                if self.count != 1 else "an initial state allowed by the initial conditions has")
+        msg = (f"{many} no environment move allowed by the assumptions, e.g. {shown}: "
+               f"blocked by {names}, which constrain{'s' if len(self.blocking) == 1 else ''} "
+               "the current state as well (an unprimed formula under `always`, or in Slugs' "
+               "[ENV_TRANS]); the environment has broken its assumptions before the first "
+               "step, so the system wins there vacuously")
+        if self.only_reason:
+            msg += (f"; the spec is realizable only because of this (under --init "
+                    f"{self.semantics}, counting those states as lost makes it unrealizable)")
+        else:
+            msg += "; the verdict does not depend on it (other initial states win)"
+        return msg
+
+    def diagnostic(self) -> Diagnostic:
+        loc = next((loc for _n, loc in self.blocking if loc is not None and loc.line), None)
+        return Diagnostic(self.message(), loc)
+
+
+def _val(v) -> str:
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
+def _dead(game: Game):
+    """Current states (within the domain) from which no next input satisfies rho_e."""
+    b = game.bdd
+    can_move = b.true
+    # exists x'. /\ rho_e_i: one and-exists at the end, the conjunction built first
+    for c in game.env_safety:
+        can_move &= c
+    return game.dom & ~b.exist(game.xp, can_move)
+
+
+def _blocking(game: Game, cube) -> list[tuple[tuple[str, Location | None], object]]:
+    """A minimal set of env safety constraints that leave the state `cube` no move:
+    ((name, location), BDD) pairs."""
+    b = game.bdd
+    named = [(c.name, c.loc) for c in game.spec.part("env", "safety")]
+    ints = [v.name for v in game.variables if v.owner == "env" and v.kind != "bool"
+            and v.size != 1 << v.nbits]
+    named.append((f"the range of {', '.join(ints)}" if ints else "the ranges of the inputs",
+                  None))
+    parts = list(zip(named, game.env_safety))
+
+    def blocks(us) -> bool:
+        r = cube
+        for u in us:
+            r &= u
+        return b.exist(game.xp, r) == b.false
+
+    alone = [(n, u) for n, u in parts if blocks([u])]
+    if alone:
+        return alone
+    chosen = list(parts)
+    for item in list(chosen):  # deletion: drop each one that is not needed
+        rest = [p for p in chosen if p is not item]
+        if blocks([u for _n, u in rest]):
+            chosen = rest
+    return chosen
+
+
+def check(game: Game, solution: Solution) -> Vacuity | None:
+    """Dead initial states of a realizable spec (see the module docstring), or None."""
+    if not solution.realizable:
+        return None
+    b = game.bdd
+    dead = _dead(game)
+    initial = game.env_init & game.sys_init & game.dom
+    bad = initial & dead
+    if bad == b.false:
+        return None
+    bits = game.x + game.y
+    count = b.count(bad, bits)
+    sem = solution.init_semantics
+    holds, witness = check_initial(game, solution.winning & ~dead, sem)
+    pick = bad
+    if not holds and witness:  # show a dead state the verdict depends on
+        pick = bad & game.encode(witness)
+        if pick == b.false:
+            pick = bad
+    assignment = next(iter(b.pick_iter(pick, bits)))
+    cube = b.true
+    for name, on in assignment.items():
+        v = b.var(name)
+        cube &= v if on else ~v
+    blocking = _blocking(game, cube)
+    # show the values of the variables the blocking constraints read (now, not next)
+    read = set()
+    for _n, u in blocking:
+        read |= b.support(u)
+    state = game.decode(assignment)
+    shown = {v.name for v in game.variables if set(v.bits) & read}
+    if shown:
+        state = {k: x for k, x in state.items() if k in shown}
+    return Vacuity(count, state, [n for n, _u in blocking], not holds, sem,
+                   witness if not holds else None)
