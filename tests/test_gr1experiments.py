@@ -1,0 +1,45 @@
+"""The AMBA (synt15, jcss12) and GenBuf (genbuf) benchmark families of gr1experiments.
+
+`../shared/corpus/gr1experiments/` holds them in slugsin, unchanged; every instance is
+realizable under Slugs' default reading (its README, with Slugs' times).  The small
+instances run in the default test run (each well under 5 s), all the others in the slow
+run (`pytest -m slow`; the largest take many minutes, as they do for Slugs:
+`bench/corpus.py` prints specc's and Slugs' times side by side).
+"""
+from __future__ import annotations
+
+import json
+import pathlib
+import re
+
+import pytest
+
+from specc.cli import main
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+GR1X = ROOT.parent / "shared" / "corpus" / "gr1experiments"
+SMALL = {"synt15_2", "synt15_4", "genbuf_3", "genbuf_5", "jcss12_2"}
+
+
+def _instances():
+    if not GR1X.exists():
+        return []
+    files = sorted(GR1X.glob("*/*.slugsin"),
+                   key=lambda p: (p.parent.name, int(re.search(r"_(\d+)\.", p.name).group(1))))
+    return [pytest.param(p, id=p.stem, marks=() if p.stem in SMALL else pytest.mark.slow)
+            for p in files]
+
+
+@pytest.mark.skipif(not GR1X.exists(), reason=f"the gr1experiments corpus is not there ({GR1X})")
+def test_small_instances_are_in_the_default_run():
+    names = {p.stem for p in GR1X.glob("*/*.slugsin")}
+    assert SMALL <= names and {n.split("_")[0] for n in SMALL} == {"synt15", "jcss12", "genbuf"}
+
+
+@pytest.mark.parametrize("path", _instances())
+def test_gr1experiments_instance_is_realizable(path, capsys):
+    code = main(["check", str(path), "--json"])
+    cap = capsys.readouterr()
+    out = json.loads(cap.out.strip().splitlines()[-1])
+    assert code == 0 and out["realizable"], cap.err
+    assert out["format"] == "slugsin" and out["vacuous"] is None
