@@ -278,11 +278,25 @@ class _Build(Transformer):
         return A.Next(c[0], self._loc(meta))
 
 
+def _end_of_input(text: str) -> tuple[int, int]:
+    """Where the input ended too early: just after its last token (not after trailing
+    comments or blank lines), lines counted at "\n" as lark counts them."""
+    last = None
+    try:
+        for last in lark_parser().lex(text):
+            pass
+    except UnexpectedInput:  # pragma: no cover - the parser lexed it all already
+        last = None
+    if last is not None and last.end_line:
+        return last.end_line, last.end_column
+    lines = text.split("\n")
+    return len(lines), len(lines[-1]) + 1
+
+
 def _syntax_error(e: UnexpectedInput, text: str, file: str) -> SpeccSyntaxError:
     line, col = getattr(e, "line", 0) or 0, getattr(e, "column", 0) or 0
     if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
-        lines = text.splitlines() or [""]
-        line, col = len(lines), len(lines[-1]) + 1
+        line, col = _end_of_input(text)
         expected = sorted({_word(t) for t in e.expected})
         msg = "unexpected end of input; expected " + _one_of(expected)
         return SpeccSyntaxError(msg, Location(file, line, col), source=text)
