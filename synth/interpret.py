@@ -16,8 +16,9 @@ the generated Python and C controllers implement too:
     (the default reading) there is at most one per input assignment.  Under
     `forall-forall` the system may start in any state its initial condition
     allows, so there may be several: the controller takes the first in the
-    order of `explicit` (the least state in spec-variable order, Booleans
-    false < true, integers by value, enumeration names by their text).  No
+    node order of `explicit`, the least state by value codes in spec-variable
+    order (Booleans false < true, integers by value, enumeration names in
+    declaration order), then by goal.  No
     initial state for these inputs: `AssumptionViolation`.
 `step(inputs) -> outputs`
     The move of the strategy on the next inputs.  Inputs the environment's
@@ -31,7 +32,10 @@ the generated Python and C controllers implement too:
 
 Monitor variables the compiler introduced for LTL patterns (names beginning
 with `__`) and the goal counter `__goal` are *internal*: they are part of the
-controller's state (`state`) but not of the outputs `reset`/`step` return.
+controller's state (`state`) but not of the outputs `reset`/`step` return, nor
+of the inputs: an environment monitor (for an assumption `F p`, `p U q`, ...)
+is an input of the game, but its next value is a function of the current state,
+which the controller computes.
 
 Malformed inputs (a missing or unknown name, a value of the wrong Python type)
 raise `InputError`; a value outside its declared range or enumeration is an
@@ -50,7 +54,8 @@ from specc.lang.errors import SpeccError
 from .strategy import MEMORY, SymbolicStrategy
 
 __all__ = ["InterpretedController", "ControllerError", "InputError", "AssumptionViolation",
-           "NotResetError", "controller_schema", "machine_schema", "value_order"]
+           "NotResetError", "controller_schema", "machine_schema", "public_inputs",
+           "hidden_bits", "value_code"]
 
 
 class ControllerError(SpeccError):
@@ -93,14 +98,32 @@ def _public(v: Variable) -> bool:
     return not (v.monitor or v.name.startswith("__"))
 
 
+def public_inputs(game: Game) -> list[Variable]:
+    """The inputs a controller reads: env variables the compiler did not introduce."""
+    return [v for v in game.variables if v.owner == "env" and _public(v)]
+
+
+def hidden_bits(game: Game) -> tuple[list[str], list[str]]:
+    """(current, next) bits of the environment's monitor variables.
+
+    An env monitor (for an assumption `F p`, `p U q`, ...) is part of the game's
+    input, but its next value is a function of the current state (the
+    translation lags it by one step), so a controller computes it rather than
+    reads it."""
+    cur = [b for v in game.variables if v.owner == "env" and not _public(v) for b in v.bits]
+    nxt = [b for v in game.variables if v.owner == "env" and not _public(v) for b in v.next_bits]
+    return cur, nxt
+
+
 def controller_schema(game: Game, memory: Variable | None = None) -> dict:
     """The variable schema every controller of `game` exposes (docs/codegen.md).
 
-    Inputs and outputs in spec order; `internal` lists the monitor variables
-    and the goal counter `memory` (when the strategy has one)."""
-    inputs = tuple(_entry(v) for v in game.variables if v.owner == "env")
+    Inputs and outputs in spec order; `internal` lists the monitor variables of
+    both sides (in spec order) and the goal counter `memory` (when the strategy
+    has one)."""
+    inputs = tuple(_entry(v) for v in public_inputs(game))
     outputs = tuple(_entry(v) for v in game.variables if v.owner == "sys" and _public(v))
-    internal = [_entry(v) for v in game.variables if v.owner == "sys" and not _public(v)]
+    internal = [_entry(v) for v in game.variables if not _public(v)]
     if memory is not None:
         internal.append(_entry(memory))
     return {"inputs": inputs, "outputs": outputs, "internal": tuple(internal)}
@@ -121,9 +144,14 @@ def machine_schema(game: Game, machine: nx.DiGraph) -> dict:
     return controller_schema(game, memory)
 
 
-def value_order(value):
-    """The sort key of one variable's values in the node order of `explicit`."""
-    return str(value) if isinstance(value, str) else value
+def value_code(entry: Mapping, value) -> int:
+    """A value's code (`value - lo`, the enumeration index, 0/1): the order of `explicit`."""
+    t = entry["type"]
+    if t == "bool":
+        return int(bool(value))
+    if t == "enum":
+        return entry["values"].index(value)
+    return int(value) - entry["lo"]
 
 
 def check_inputs(entries, inputs) -> dict:
@@ -287,9 +315,8 @@ class InterpretedController:
     def is_dead_end(self) -> bool:
         return not self.legal_inputs()
 
-    @staticmethod
-    def _sort_key(key: tuple) -> tuple:
-        return tuple(value_order(v) for v in key)
+    def _sort_key(self, key: tuple) -> tuple:
+        return tuple(value_code(e, v) for e, v in zip(self.schema["inputs"], key))
 
     # ---- graph mode ---------------------------------------------------------------
     def _successors(self, n: int) -> dict[tuple, int]:
@@ -299,10 +326,13 @@ class InterpretedController:
             m = self._machine
             for s in sorted(m.successors(n)):
                 if self._minimized:  # the edge lists the inputs that take it
-                    for x in m.edges[n, s]["inputs"]:
-                        got.setdefault(self._key(x), s)
+                    keys = [self._key(x) for x in m.edges[n, s]["inputs"]]
                 else:  # the successor holds the inputs that lead to it
-                    got.setdefault(self._key(m.nodes[s]["state"]), s)
+                    keys = [self._key(m.nodes[s]["state"])]
+                for k in keys:
+                    if got.setdefault(k, s) != s:
+                        raise ValueError(f"node {n} has two moves on the inputs {k}: the machine "
+                                         "is not deterministic in the inputs a controller reads")
             self._by_inputs[n] = got
         return got
 
@@ -336,13 +366,13 @@ class InterpretedController:
         return out
 
     def _state_order(self, st: dict) -> tuple:
-        return tuple(value_order(st[v.name]) for v in self._game.variables) + \
+        return tuple(value_code(_entry(v), st[v.name]) for v in self._game.variables) + \
             (st.get(MEMORY, 0),)
 
     def _bdd_reset(self, x: dict) -> dict:
         b = self._game.bdd
         u = b.bdd.let(self._bits_of(x), self._strategy.init)
-        rest = self._game.y + self._strategy.mem_bits
+        rest = hidden_bits(self._game)[0] + self._game.y + self._strategy.mem_bits
         cands = [self._full({**self._bits_of(x), **a}) for a in b.pick_iter(u, rest)]
         if not cands:
             raise AssumptionViolation(f"no initial state for the inputs {_show(x)}", x)
@@ -353,7 +383,7 @@ class InterpretedController:
         b = self._game.bdd
         here = self._bits_of(self._state)
         u = b.bdd.let({**here, **self._bits_of(x, primed=True)}, s.relation)
-        moves = list(b.pick_iter(u, self._game.yp + s.mem_next_bits))
+        moves = list(b.pick_iter(u, hidden_bits(self._game)[1] + self._game.yp + s.mem_next_bits))
         if not moves:
             raise AssumptionViolation(self._refusal(x), x)
         if len(moves) > 1:  # pragma: no cover - extract() determinizes
@@ -365,8 +395,10 @@ class InterpretedController:
         s = self._strategy
         g = self._game
         b = g.bdd
-        u = b.exist(g.yp + s.mem_next_bits, b.bdd.let(self._bits_of(self._state), s.relation))
-        out = [g.decode(a, primed=True) for a in b.pick_iter(u, g.xp)]
+        u = b.exist(hidden_bits(g)[1] + g.yp + s.mem_next_bits,
+                    b.bdd.let(self._bits_of(self._state), s.relation))
+        xp = [bit for v in public_inputs(g) for bit in v.next_bits]
+        out = [g.decode(a, primed=True) for a in b.pick_iter(u, xp)]
         out = [{n: d[n] for n in self._inputs} for d in out]
         out.sort(key=lambda d: self._sort_key(self._key(d)))
         return out
@@ -375,8 +407,9 @@ class InterpretedController:
         s = self._strategy
         g = self._game
         b = g.bdd
-        u = b.exist(g.y + s.mem_bits, s.init)
+        u = b.exist(hidden_bits(g)[0] + g.y + s.mem_bits, s.init)
+        x = [bit for v in public_inputs(g) for bit in v.bits]
         out = [{n: d[n] for n in self._inputs}
-               for d in (g.decode(a) for a in b.pick_iter(u, g.x))]
+               for d in (g.decode(a) for a in b.pick_iter(u, x))]
         out.sort(key=lambda d: self._sort_key(self._key(d)))
         return out

@@ -312,6 +312,9 @@ def c_explicit(t: ExplicitTables, m: Meta, *, prefix: str = "ctrl",
     header = x.header(state, [f"#define {P}_NUM_STATES {n}",
                               f"#define {P}_NUM_TRANSITIONS {t.n_trans}"])
     o = [x.source_head()]
+    if n == 0:  # no initial state at all (the environment's initial condition is false)
+        o.append(_EMPTY.format(p=p, P=P))
+        return header, "\n".join(o)
     o.append("/* per state: the outputs */")
     if x.outs:
         rows = ["{" + ", ".join(f.literal(v) for f, v in zip(x.outs, r)) + "}" for r in t.node_out]
@@ -383,6 +386,25 @@ def c_explicit(t: ExplicitTables, m: Meta, *, prefix: str = "ctrl",
         o.append(f"    (void)code;\n    (void){p}_start_;\n    (void){p}_out_;\n"
                  f"    return {P}_ERR_ASSUMPTION; /* no state has a move */\n}}\n")
     return header, "\n".join(o)
+
+
+_EMPTY = """/* the machine has no state: no inputs have an initial state */
+{p}_status_t {p}_reset({p}_state_t *state, const {p}_inputs_t *in, {p}_outputs_t *out)
+{{
+    if (state == NULL || in == NULL || out == NULL) {{
+        return {P}_ERR_NULL;
+    }}
+    return {P}_ERR_ASSUMPTION;
+}}
+
+{p}_status_t {p}_step({p}_state_t *state, const {p}_inputs_t *in, {p}_outputs_t *out)
+{{
+    if (state == NULL || in == NULL || out == NULL) {{
+        return {P}_ERR_NULL;
+    }}
+    return {P}_ERR_NOT_RESET;
+}}
+"""
 
 
 def c_symbolic(prog: SymbolicProgram, m: Meta, *, prefix: str = "ctrl",

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 from specc.compiler.symbols import Variable
-from specc.synth.interpret import controller_schema, value_order
+from specc.synth.interpret import controller_schema, hidden_bits, public_inputs
 from specc.synth.strategy import MEMORY, SymbolicStrategy
 
 __all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",
@@ -175,10 +175,13 @@ def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
         row: dict[int, int] = {}
         for s in sorted(machine.successors(n)):
             if minimized:  # the edge lists the inputs that take it
-                for x in machine.edges[n, s]["inputs"]:
-                    row.setdefault(code_of(x), s)
+                codes = [code_of(x) for x in machine.edges[n, s]["inputs"]]
             else:  # the successor holds the inputs that lead to it
-                row.setdefault(code_of(machine.nodes[s]["state"]), s)
+                codes = [code_of(machine.nodes[s]["state"])]
+            for c in codes:
+                if row.setdefault(c, s) != s:
+                    raise ValueError(f"state {n} has two moves on one input: the machine is not "
+                                     "deterministic in the inputs a controller reads")
         for k in sorted(row):
             keys.append(k)
             succ.append(row[k])
@@ -260,27 +263,16 @@ def count_reachable(strategy: SymbolicStrategy, reach=None) -> int:
 
 def _lexmin(strategy: SymbolicStrategy, u):
     """Keep, for each input assignment, the least state of `u` in the node order of
-    `explicit` (spec variables in order, then the goal; see `value_order`)."""
+    `explicit`: by value codes, spec variables in order, then the goal.  A code's
+    order is its bits' order read most significant first."""
     g = strategy.game
     b = g.bdd
-    rest = g.y + strategy.mem_bits
-    sysvars = [v for v in g.variables if v.owner == "sys"]
+    public = {v.name for v in public_inputs(g)}
+    chosen = [v for v in g.variables if v.name not in public]  # outputs and monitors
     if strategy.memory.nbits:
-        sysvars.append(strategy.memory)
-    for v in sysvars:
-        if v.kind == "enum":
-            # names in text order (the order of `explicit`), not declaration order
-            out, taken = b.false, b.false
-            for name in sorted(v.values, key=value_order):
-                lit = b.true
-                for bit, on in v.encode(name).items():
-                    lit &= b.var(bit) if on else ~b.var(bit)
-                c = u & lit & ~taken
-                out |= c
-                taken |= b.exist(rest, c)
-            u = out
-            continue
-        # Booleans and integers: the code order is the value order; most significant bit first
+        chosen.append(strategy.memory)
+    rest = [bit for v in chosen for bit in v.bits]
+    for v in chosen:
         for bit in reversed(v.bits):
             c0 = u & ~b.var(bit)
             p0 = b.exist(rest, c0)
@@ -333,7 +325,7 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
     mem = strategy.memory
     schema = controller_schema(g, mem if mem.nbits else None)
     cur_vars = list(g.variables) + ([mem] if mem.nbits else [])
-    env_vars = [v for v in g.variables if v.owner == "env"]
+    env_vars = public_inputs(g)
     bit_names, cur_layout = [], {}
     for v in cur_vars:
         cur_layout[v.name] = (len(bit_names), v.nbits)
@@ -346,66 +338,86 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
     pos = {n: i for i, n in enumerate(bit_names)}
 
     rel = strategy.relation
-    ynext = g.yp + mem.next_bits  # in cur order: sys variables in spec order, then memory
+    public = {v.name for v in public_inputs(g)}
+    hid_next = hidden_bits(g)[1]
+    # computed next bits, in cur order: env monitors, outputs (and sys monitors), memory
+    computed = [v for v in cur_vars if v.name not in public]
+    ynext = [nb for v in computed for nb in v.next_bits]
     reach = reachable(strategy)
     allowed = b.exist(ynext, rel)
     nexts = []  # (cur position of the bit, BDD of its next value)
-    for v in cur_vars:
-        if v.owner == "env":
-            continue
+    for v in computed:
         for bit, nb in zip(v.bits, v.next_bits):
             nexts.append((pos[bit], b.exist(ynext, rel & b.var(nb))))
-    rest = g.y + mem.bits
+            if nb in hid_next:
+                # an env monitor's next value must be a function of the state and the inputs
+                other = b.exist(ynext, rel & ~b.var(nb))
+                if (nexts[-1][1] & other & reach) != b.false:
+                    raise ValueError(f"the environment monitor bit {bit} is not determined by "
+                                     "the state and the inputs")
+    rest = [bit for v in computed for bit in v.bits]
     init = _lexmin(strategy, strategy.init)
     init_allowed = b.exist(rest, init)
     inits = []
-    for v in cur_vars:
-        if v.owner == "env":
-            continue
+    for v in computed:
         for bit in v.bits:
             inits.append((pos[bit], b.exist(rest, init & b.var(bit))))
 
     # a fresh manager, a fixed order: memory, then each variable's bits with their
     # next copies interleaved (inputs) -- the solving manager's order is history
-    mod, m = _fresh_manager()
     order = list(mem.bits)
     for v in g.variables:
-        if v.owner == "env":
+        if v.name in public:
             for c, n in zip(v.bits, v.next_bits):
                 order += [c, n]
         else:
             order += v.bits
-    m.declare(*order)
-    memo: dict = {}
-    roots = [reach, allowed] + [f for _p, f in nexts] + [init_allowed] + [f for _p, f in inits]
-    copied = [_copy(u, b.true, m, memo) for u in roots]
-    memo.clear()
-    reach_c, allowed_c = copied[0], copied[1]
-    nexts_c = copied[2:2 + len(nexts)]
-    init_allowed_c = copied[2 + len(nexts)]
-    inits_c = copied[3 + len(nexts):]
-    restrict = getattr(mod, "restrict", None)
-    if restrict is not None:
-        # only reachable states and allowed inputs ever reach a root: simplify against them
-        care = allowed_c & reach_c
-        allowed_c = restrict(allowed_c, reach_c) if reach_c != m.false else allowed_c
-        if care != m.false:
-            nexts_c = [restrict(f, care) for f in nexts_c]
-        if init_allowed_c != m.false:
-            inits_c = [restrict(f, init_allowed_c) for f in inits_c]
-    del reach_c, copied
-    final = [allowed_c] + nexts_c + [init_allowed_c] + inits_c
-    if sift and hasattr(mod, "reorder"):
-        mod.reorder(m)
-        m.configure(reordering=False)
     prog = SymbolicProgram(schema, bit_names, n_cur, cur_layout, in_layout)
     prog.reachable_states = count_reachable(strategy, reach)
-    edges = _walk(final, m, pos, prog)
+    roots = [reach, allowed] + [f for _p, f in nexts] + [init_allowed] + [f for _p, f in inits]
+    edges = _compile(roots, b.true, order, pos, prog, len(nexts), sift=sift)
     prog.allowed = edges[0]
     prog.update = [(p, e) for (p, _f), e in zip(nexts, edges[1:1 + len(nexts)])]
     prog.init_allowed = edges[1 + len(nexts)]
     prog.init_update = [(p, e) for (p, _f), e in zip(inits, edges[2 + len(nexts):])]
     return prog
+
+
+def _compile(roots, src_true, order, pos, prog, n_next, *, sift: bool) -> list[int]:
+    """Copy `roots` (reach, allowed, nexts..., init_allowed, inits...) into a fresh
+    manager, simplify, sift, and walk them into `prog`; the edges of the final roots."""
+    mod, m = _fresh_manager()
+    m.declare(*order)
+    memo: dict = {}
+    funcs: list = []
+    try:
+        funcs = [_copy(u, src_true, m, memo) for u in roots]
+        memo.clear()
+        reach, allowed = funcs[0], funcs[1]
+        nexts = funcs[2:2 + n_next]
+        init_allowed = funcs[2 + n_next]
+        inits = funcs[3 + n_next:]
+        restrict = getattr(mod, "restrict", None)
+        if restrict is not None:
+            # only reachable states and allowed inputs ever reach a root: simplify against them
+            care = allowed & reach
+            if reach != m.false:
+                allowed = restrict(allowed, reach)
+            if care != m.false:
+                nexts = [restrict(f, care) for f in nexts]
+            if init_allowed != m.false:
+                inits = [restrict(f, init_allowed) for f in inits]
+            del care
+        funcs = [allowed] + nexts + [init_allowed] + inits
+        del reach, allowed, nexts, init_allowed, inits
+        if sift and hasattr(mod, "reorder"):
+            mod.reorder(m)
+            m.configure(reordering=False)
+        return _walk(funcs, m, pos, prog)
+    finally:
+        # drop every node before the manager (CUDD checks that none is referenced)
+        memo.clear()
+        funcs.clear()
 
 
 def _walk(roots, m, pos, prog: SymbolicProgram) -> list[int]:
