@@ -128,45 +128,46 @@ def _show(values):
                      for k, v in values.items())
 
 
-def _encode(inputs):
-    """The input code of `inputs` (each input's code at its bit offset)."""
+def _slow(k, v, inputs):
+    """The code of input k's value v, or the error it deserves (the general case)."""
+    name, kind, lo, hi, names, _off = _IN[k]
+    if kind == 0:
+        if v is True or v is False or (type(v) is int and v in (0, 1)):
+            return int(v)
+        raise InputError(f"input {name!r} must be a bool, not {v!r}")
+    if kind == 1:
+        if isinstance(v, (bool, str)):
+            raise InputError(f"input {name!r} must be an integer, not {v!r}")
+        try:
+            v = _operator.index(v)
+        except TypeError:
+            raise InputError(f"input {name!r} must be an integer, not {v!r}") from None
+        if not lo <= v <= hi:
+            raise AssumptionViolation(f"input {name!r} = {v} is outside its range {lo}..{hi}",
+                                      dict(inputs))
+        return v - lo
+    if not isinstance(v, str):
+        raise InputError(f"input {name!r} must be one of the names {', '.join(names)}, "
+                         f"not {v!r}")
+    c = names.get(v)
+    if c is None:
+        raise AssumptionViolation(f"input {name!r} = {v!r} is not one of {', '.join(names)}",
+                                  dict(inputs))
+    return c
+
+
+def _missing(inputs):
     if not isinstance(inputs, _Mapping):
         raise InputError("inputs must be a mapping from input names to values, not "
                          + type(inputs).__name__)
-    code = 0
-    for name, kind, lo, hi, names, off in _IN:
+    for name, *_rest in _IN:
         if name not in inputs:
             raise InputError(f"missing input {name!r}")
-        v = inputs[name]
-        if kind == 0:
-            if v is True or (type(v) is int and v == 1):
-                code |= 1 << off
-            elif not (v is False or (type(v) is int and v == 0)):
-                raise InputError(f"input {name!r} must be a bool, not {v!r}")
-        elif kind == 1:
-            if isinstance(v, (bool, str)):
-                raise InputError(f"input {name!r} must be an integer, not {v!r}")
-            try:
-                v = _operator.index(v)
-            except TypeError:
-                raise InputError(f"input {name!r} must be an integer, not {v!r}") from None
-            if not lo <= v <= hi:
-                raise AssumptionViolation(f"input {name!r} = {v} is outside its range "
-                                          f"{lo}..{hi}", dict(inputs))
-            code |= (v - lo) << off
-        else:
-            if not isinstance(v, str):
-                raise InputError(f"input {name!r} must be one of the names "
-                                 f"{', '.join(names)}, not {v!r}")
-            c = names.get(v)
-            if c is None:
-                raise AssumptionViolation(f"input {name!r} = {v!r} is not one of "
-                                          f"{', '.join(names)}", dict(inputs))
-            code |= c << off
-    if len(inputs) != len(_IN):
-        extra = sorted(str(k) for k in inputs if k not in _INPUT_NAMES)
-        raise InputError("unknown input name(s): " + ", ".join(extra))
-    return code
+    extra = sorted(str(k) for k in inputs if k not in _INPUT_NAMES)
+    raise InputError("unknown input name(s): " + ", ".join(extra))
+
+
+_ENCODE_
 
 
 def _decode_inputs(code):
@@ -184,6 +185,42 @@ _REFUSED = "the inputs {} are not allowed by the environment's assumptions in th
 '''
 
 
+def _encoder(schema: dict, offsets: list[int]) -> str:
+    """`_encode(inputs) -> input code`, unrolled: a fast path for exact types, `_slow`
+    for everything else (other integer types, 0/1 for a bool, and the errors)."""
+    ins = schema["inputs"]
+    o = ["def _encode(inputs):",
+         '    """The input code of `inputs` (each input\'s code at its bit offset)."""',
+         "    if type(inputs) is not dict and not isinstance(inputs, _Mapping):",
+         "        _missing(inputs)"]
+    if ins:
+        o.append("    try:")
+        o += [f"        v{k} = inputs[{_lit(e['name'])}]" for k, e in enumerate(ins)]
+        o += ["    except (KeyError, TypeError):", "        _missing(inputs)"]
+    o.append("    code = 0")
+    for k, (e, off) in enumerate(zip(ins, offsets)):
+        sh = f" << {off}" if off else ""
+        if e["type"] == "bool":
+            o += [f"    if v{k} is True:", f"        code |= {1 << off}",
+                  f"    elif v{k} is not False:", f"        code |= _slow({k}, v{k}, inputs){sh}"]
+        elif e["type"] == "int":
+            lo, hi = e["lo"], e["hi"]
+            val = f"v{k}" if lo == 0 else f"(v{k} - {lo})" if lo > 0 else f"(v{k} + {-lo})"
+            o += [f"    if type(v{k}) is int and {lo} <= v{k} <= {hi}:",
+                  f"        code |= {val}{sh}", "    else:",
+                  f"        code |= _slow({k}, v{k}, inputs){sh}"]
+        else:
+            o += [f"    c = _IN[{k}][4].get(v{k}) if type(v{k}) is str else None",
+                  "    if c is None:", f"        c = _slow({k}, v{k}, inputs)",
+                  f"    code |= c{sh}"]
+    o += [f"    if len(inputs) != {len(ins)}:", "        _missing(inputs)", "    return code"]
+    return "\n".join(o) + "\n"
+
+
+def _common(schema: dict, offsets: list[int]) -> str:
+    return _COMMON.replace("_ENCODE_\n", _encoder(schema, offsets))
+
+
 def _stamp(m: Meta) -> str:
     return (f'SPEC_SHA256 = "{m.sha256}"\nSPECC_VERSION = {json.dumps(m.version)}\n'
             f'FORM = "{m.form}"\n\n')
@@ -195,7 +232,8 @@ def python_explicit(t: ExplicitTables, m: Meta) -> str:
     outs = [e["name"] for e in schema["outputs"]]
     internal = [e["name"] for e in schema["internal"]]
     parts = [_header(m, schema), "\n", _stamp(m), _schema_text(schema), "\n",
-             f"_IN_OFFSETS = {_lit(tuple(t.in_offsets))}\n", _COMMON, "\n"]
+             f"_IN_OFFSETS = {_lit(tuple(t.in_offsets))}\n", _common(schema, t.in_offsets),
+             "\n"]
     parts.append(f"_OUTPUT_NAMES = {_lit(tuple(outs))}\n")
     parts.append(f"_INTERNAL_NAMES = {_lit(tuple(internal))}\n")
     parts.append(f"_N = {t.n_nodes}  # states of the Mealy machine\n")
@@ -294,7 +332,7 @@ def python_symbolic(p: SymbolicProgram, m: Meta) -> str:
         return rows
 
     parts = [_header(m, schema), "\n", _stamp(m), _schema_text(schema), "\n",
-             f"_IN_OFFSETS = {_lit(tuple(offsets))}\n", _COMMON, "\n"]
+             f"_IN_OFFSETS = {_lit(tuple(offsets))}\n", _common(schema, offsets), "\n"]
     parts.append(f"_NCUR = {p.n_cur}  # current bits: " + _bit_summary(p) + "\n")
     parts.append(f"_NIN = {p.n_in}  # next input bits\n")
     parts.append("# per input bit: (current position, evaluation position of its next copy, bit of the code)\n")
@@ -324,7 +362,7 @@ def _bit_summary(p: SymbolicProgram) -> str:
 
 _SYMBOLIC_CLASS = '''
 
-def _eval(edge, bits):
+def _eval(edge, bits, _VAR=_VAR, _LO=_LO, _HI=_HI):
     neg = edge & 1
     n = edge >> 1
     while n:
