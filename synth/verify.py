@@ -50,10 +50,9 @@ errors a user can cause and fix in the spec (exit status 2); a strategy that
 fails its check is a bug in specc (exit status 3, "internal error").  It is a
 `RuntimeError` so that a generic handler of internal errors reports it too.
 
-M. Emerson, C.-L. Lei, "Efficient model checking in fragments of the
-propositional mu-calculus", LICS 1986; the step-based acceptance follows
-Bloem, Gabow, Somenzi, "An algorithm for strongly connected component analysis
-in n log n symbolic steps", FMCAD 2000.
+E. A. Emerson, C.-L. Lei, "Efficient model checking in fragments of the
+propositional mu-calculus", LICS 1986 (the fair-state fixpoint, here with
+acceptance on steps instead of states).
 """
 from __future__ import annotations
 
@@ -297,7 +296,10 @@ class _Loop:
         for v in self.game.variables:
             values.setdefault(v.name, None)
         if self.memory is not None:
-            values[self.memory.name] = _mem_value(self.memory, assignment)
+            value = self.memory.decode(assignment) if self.memory.nbits else 0
+            # a code outside the memory's range is shown as the raw code
+            values[self.memory.name] = _mem_value(self.memory, assignment) \
+                if value is None else value
         return values
 
     def pick_state(self, u) -> dict:
@@ -572,8 +574,6 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
         return Verification("explicit machine", sem, checks, {"time_s": time.perf_counter() - t0})
     checks["wellformed"] = CheckResult("wellformed", True)
     nxt = {n: {k + "'": v for k, v in a.items()} for n, a in cur.items()}
-    xp_set = set(game.xp)
-    nxt_x = {n: {k: v for k, v in a.items() if k in xp_set} for n, a in nxt.items()}
 
     te, ts = game.env_init, game.sys_init
     rho_e, rho_s = game.rho_env, game.rho_sys
@@ -651,7 +651,7 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
             missing = e[0]
             for v in machine.successors(u):
                 if xkey[v] in inputs:
-                    missing &= ~_cube(b, nxt_x[v])
+                    missing &= ~_cube(b, {k: nxt[v][k] for k in game.xp})
             stuck = (u, game.decode(_pick(b, missing, game.xp), primed=True))
 
     def path(n) -> list[dict]:
@@ -678,7 +678,9 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
         checks["safety"] = CheckResult("safety", False, Counterexample(
             "a reachable step breaks the guarantee(s) " + ", ".join(f"`{n}`" for n in broken)
             + " although the assumptions hold", path(u) + [state(v)]))
-    checks["fairness"] = _fairness_explicit(legal_edges, sys_goals, len(env_goals), path, state)
+    rank = {n: k for k, n in enumerate(machine.nodes)}
+    checks["fairness"] = _fairness_explicit(legal_edges, sys_goals, len(env_goals), path, state,
+                                            rank)
     stats = {"time_s": time.perf_counter() - t0, "reachable": len(order),
              "steps": len(legal_edges)}
     return Verification("explicit machine", sem, {n: checks[n] for n in CHECKS}, stats)
@@ -718,20 +720,22 @@ def _initial_explicit(game, machine, cur, starts, sem, state) -> CheckResult:
     return CheckResult("initial", True)
 
 
-def _fairness_explicit(edges: dict, sys_goals, n_env: int, path, state) -> CheckResult:
+def _fairness_explicit(edges: dict, sys_goals, n_env: int, path, state,
+                       rank: dict) -> CheckResult:
     """For each sys goal j: no SCC of the steps missing j has a step of every env goal."""
     for j, (name, _g) in enumerate(sys_goals):
         h = nx.DiGraph()
         h.add_edges_from(e for e, (_s, _je, js) in edges.items() if not js[j])
         comps = [c for c in nx.strongly_connected_components(h)
                  if len(c) > 1 or h.has_edge(next(iter(c)), next(iter(c)))]
-        for comp in sorted(comps, key=min):
+        for comp in sorted(comps, key=lambda c: min(rank[n] for n in c)):
             sub = h.subgraph(comp)
             if sub.number_of_edges() == 0:
                 continue  # a single state without a self-loop: no cycle
             witness = []
             for i in range(n_env):
-                e = next((e for e in sorted(sub.edges) if edges[e][1][i]), None)
+                e = next((e for e in sorted(sub.edges, key=lambda e: (rank[e[0]], rank[e[1]]))
+                          if edges[e][1][i]), None)
                 if e is None:
                     break
                 witness.append(e)
