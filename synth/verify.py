@@ -56,6 +56,7 @@ acceptance on steps instead of states).
 """
 from __future__ import annotations
 
+import itertools
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -68,7 +69,7 @@ from .initial import canonical_semantics
 
 __all__ = [
     "CHECKS", "NODE", "MEMORY", "Counterexample", "CheckResult", "Verification", "VerificationError",
-    "verify_relation", "verify_strategy", "verify_machine", "check",
+    "verify_relation", "verify_strategy", "verify_machine", "expand_minimized", "check",
 ]
 
 CHECKS = ("wellformed", "initial", "moves", "safety", "fairness")
@@ -532,15 +533,18 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
     means: in u, on the next inputs of v, the controller outputs v's outputs.
     The checks are those of `verify_relation` with the node as memory, done on
     the graph: each step is evaluated on the spec's BDDs, fairness by strongly
-    connected components."""
+    connected components.  A minimised machine (`synth.minimize`, graph
+    attribute `minimized`) is first unfolded by `expand_minimized`."""
     t0 = time.perf_counter()
     sem = canonical_semantics(init)
     b = game.bdd
     checks: dict[str, CheckResult] = {}
     variables = list(game.variables)
+    if machine.graph.get("minimized"):
+        machine = expand_minimized(game, machine)
 
     def state(n) -> dict:
-        out = {**machine.nodes[n].get("state", {}), NODE: n}
+        out = {**machine.nodes[n].get("state", {}), NODE: machine.nodes[n].get("node", n)}
         if "goal" in machine.nodes[n]:
             out[MEMORY] = machine.nodes[n]["goal"]
         return out
@@ -753,6 +757,80 @@ def _fairness_explicit(edges: dict, sys_goals, n_env: int, path, state,
                     f"a reachable cycle meets every environment goal but never the guarantee "
                     f"`{name}`", trace, loop=len(prefix) - 1, goal=name))
     return CheckResult("fairness", True)
+
+
+def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
+    """The machine of `explicit`'s form that a minimised machine stands for.
+
+    A minimised node holds the outputs only; its edges carry the lists of
+    `inputs` on which they are taken, and `initial_inputs` the inputs on which
+    a reset lands in it.  A state of the unfolded machine is (node, last inputs,
+    hidden values): variables hidden by the minimisation (the compiler's
+    monitors) are recomputed along the play from the constraints that define
+    them (their initial values from theta_s, their next values from the
+    guarantees that read them primed), which must determine them; a machine
+    whose hidden variables are not determined raises ValueError.  `node` on each
+    unfolded node names the minimised node it comes from."""
+    b = game.bdd
+    hidden = [game.var(h) for h in machine.graph.get("hidden", ())]
+    h_next = {n for v in hidden for n in v.next_bits}
+    # the guarantees that say what the hidden variables' next values are
+    defs = b.true
+    for c in game.sys_safety:
+        if b.support(c) & h_next:
+            defs &= c
+    choices = [dict(zip([v.name for v in hidden], vals))
+               for vals in itertools.product(*[v.domain() for v in hidden])]
+
+    def bits(values: dict, primed: bool = False) -> dict:
+        out = {}
+        for v in game.variables:
+            if v.name in values:
+                for k, on in v.encode(values[v.name]).items():
+                    out[k + "'" if primed else k] = on
+        return out
+
+    def determined(f, fixed: dict, what: str) -> dict:
+        ok = [h for h in choices if _holds(b, f, {**fixed, **bits(h, what == "next")})] \
+            if hidden else [{}]
+        if len(ok) > 1:
+            names = ", ".join(f"`{v.name}`" for v in hidden)
+            raise ValueError(f"cannot verify a minimised machine that hides {names}: the "
+                             f"guarantees do not determine their {what} values")
+        return ok[0] if ok else choices[0]  # none: the check reports the broken guarantee
+
+    out = nx.DiGraph(**{k: v for k, v in machine.graph.items() if k != "minimized"})
+    ids: dict = {}
+    queue: deque = deque()
+
+    def node(n, values: dict, initial: bool) -> int:
+        key = (n, tuple(values[v.name] for v in game.variables))
+        k = ids.get(key)
+        if k is None:
+            k = ids[key] = len(ids)
+            out.add_node(k, state=values, node=n, goal=machine.nodes[n].get("goal", 0),
+                         initial=initial)
+            queue.append(k)
+        elif initial:
+            out.nodes[k]["initial"] = True
+        return k
+
+    for n in machine.nodes:
+        for a in machine.nodes[n].get("initial_inputs", ()):
+            shown = {**a, **machine.nodes[n]["state"]}
+            h = determined(game.sys_init, bits(shown), "initial")
+            node(n, {v.name: {**shown, **h}.get(v.name) for v in game.variables}, True)
+    while queue:
+        k = queue.popleft()
+        n, here = out.nodes[k]["node"], out.nodes[k]["state"]
+        cur = bits(here)
+        for v in machine.successors(n):
+            for a in machine.edges[n, v].get("inputs", ()):
+                shown = {**a, **machine.nodes[v]["state"]}
+                h = determined(defs, {**cur, **bits(shown, True)}, "next")
+                values = {w.name: {**shown, **h}.get(w.name) for w in game.variables}
+                out.add_edge(k, node(v, values, False))
+    return out
 
 
 # ---- the build's gate -------------------------------------------------------------

@@ -37,8 +37,10 @@ from specc.compiler import build_game, classify, compile_text, elaborate
 from specc.lang import parse
 from specc.synth import SEMANTICS, solve
 from specc.synth.strategy import MEMORY, explicit, extract
+from specc.synth.minimize import minimize
 from specc.synth.verify import (CHECKS, NODE, Verification, VerificationError, check,
-                                verify_machine, verify_relation, verify_strategy)
+                                expand_minimized, verify_machine, verify_relation,
+                                verify_strategy)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EXAMPLES = sorted(p.name for p in (ROOT / "examples").glob("*.gr1"))
@@ -279,7 +281,10 @@ def test_examples_pass(name):
         assert check(strategy).passed  # raises VerificationError with the report
         if name == "hsr_delivery.gr1" and sem != SEMANTICS[0]:
             continue  # the explicit machine has 10^4 states: one reading is enough
-        assert check(explicit(strategy), game=game, init=sem).passed
+        machine = explicit(strategy)
+        assert check(machine, game=game, init=sem).passed
+        if name != "hsr_delivery.gr1":  # (HSR: test_minimized_hsr, marked slow)
+            assert check(minimize(machine, hide_monitors=True), game=game, init=sem).passed
     assert realizable
 
 
@@ -296,6 +301,8 @@ def test_random_realizable_specs_pass():
         _assert_passes(verify_strategy(case.strategy))
         _assert_passes(verify_machine(case.game, case.machine, init=sem))
         assert not any(ground_truth(case.ex, case.machine, sem).values()), text
+        small = minimize(case.machine, hide_monitors=True)
+        _assert_passes(verify_machine(case.game, small, init=sem))
 
     run()
     assert count["specs"] >= 60
@@ -710,3 +717,65 @@ def test_environment_deadlock_is_not_a_failure():
     assert verify_strategy(case.strategy).passed
     assert verify_machine(case.game, case.machine).passed
     assert case.machine.graph["dead_ends"]
+
+
+# ---- minimised machines ------------------------------------------------------------
+
+@pytest.mark.slow
+def test_minimized_hsr():
+    path = ROOT / "examples" / "hsr_delivery.gr1"
+    game = compile_text(path.read_text(), str(path))
+    machine = minimize(explicit(extract(game, solve(game))), hide_monitors=True)
+    assert check(machine, game=game).passed
+
+
+def test_mutants_of_minimized_machines():
+    """A fault in a minimised machine is judged on the machine it stands for."""
+    tally: dict = {}
+    cases: dict = {}
+
+    @settings(max_examples=60, **SETTINGS)
+    @given(st.sampled_from(sorted(CURATED)), st.sampled_from(("output", "edge")),
+           st.integers(0, 2**32 - 1))
+    def run(name, fault, seed):
+        if name not in cases:
+            case = make_case(CURATED[name] or RING, "forall-exists")
+            cases[name] = (case, minimize(case.machine, hide_monitors=True))
+        case, small = cases[name]
+        rng = random.Random(seed)
+        m = small.copy()
+        n = rng.choice(sorted(m.nodes))
+        if fault == "output":
+            var = case.game.var(rng.choice(sorted(m.nodes[n]["state"])))
+            m.nodes[n]["state"] = {**m.nodes[n]["state"]}
+            m.nodes[n]["state"][var.name] = _other_value(rng, var, m.nodes[n]["state"][var.name])
+        else:  # move one input label of an edge to another edge's target
+            u, v = rng.choice(sorted(m.edges))
+            labels = list(m.edges[u, v]["inputs"])
+            moved = labels.pop(rng.randrange(len(labels)))
+            w = rng.choice(sorted(m.nodes))
+            if labels:
+                m.edges[u, v]["inputs"] = labels
+            else:
+                m.remove_edge(u, v)
+            if m.has_edge(u, w):
+                m.edges[u, w]["inputs"] = m.edges[u, w]["inputs"] + [moved]
+            else:
+                m.add_edge(u, w, inputs=[moved])
+        unfolded = expand_minimized(case.game, m)
+        truth = ground_truth(case.ex, unfolded, "forall-exists")
+        got = verdicts(verify_machine(case.game, m))
+        assert got == truth, (name, fault)
+        _count(tally, fault, truth)
+
+    run()
+    cases.clear()
+    assert tally.get("violating", 0) >= 10 and tally.get("harmless", 0) >= 3, tally
+
+
+def test_a_minimized_machine_must_determine_what_it_hides():
+    text = "env x : bool\nsys y, z : bool\nguarantee always eventually y\n"
+    case = make_case(text, "forall-exists")
+    small = minimize(case.machine, hide=["z"])
+    with pytest.raises(ValueError, match="hides `z`"):
+        verify_machine(case.game, small)
