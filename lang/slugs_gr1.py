@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from . import ast as A
 from .errors import Location, SpeccUsageError
 from .printer import format_spec
-from .slugsin import SECTIONS, Names, _keywords, lines_of, read_slugsin
+from .slugsin import Names, _keywords, lines_of, read_slugsin
 from .structuredslugs import read_structuredslugs
 
 __all__ = ["Readable", "readable", "to_gr1", "MAX_TABLE_BITS"]
@@ -678,7 +678,7 @@ def _size(e) -> int:
 
 # ---- integer recovery: which bit families are integers -----------------------------------
 
-def _find_integers(imp, items: list, section_of: dict[int, str]) -> dict[str, _Int]:
+def _find_integers(imp, items: list) -> dict[str, _Int]:
     """Bit families `x@0.lo.hi, x@1, ...` declared together in one section."""
     decl_index = {}
     owner = {}
@@ -889,7 +889,7 @@ def _recover(imp, items: list, section_of):
     Returns the new items, the recovered integers and the indices (in the new
     items) of the range lines to leave out, with the reason.
     """
-    found = _find_integers(imp, items, section_of)
+    found = _find_integers(imp, items)
     names = Names()
     names.taken |= {n for it in items for n in _item_names(it)}
     names.taken -= {b for v in found.values() for b in v.bits}  # the bits disappear
