@@ -367,15 +367,15 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
     # next copies interleaved (inputs) -- the solving manager's order is history
     order = list(mem.bits)
     for v in g.variables:
-        if v.name in public:
-            for c, n in zip(v.bits, v.next_bits):
-                order += [c, n]
-        else:
-            order += v.bits
+        for c, n in zip(v.bits, v.next_bits):
+            order += [c, n]
+    # the spec's own constraints: small in any order, they steer the first sifting
+    guide = [g.env_init, g.sys_init] + list(g.env_safety) + list(g.sys_safety) + \
+        [u for _n, u in g.env_justice] + [u for _n, u in g.sys_justice]
     prog = SymbolicProgram(schema, bit_names, n_cur, cur_layout, in_layout)
     prog.reachable_states = count_reachable(strategy, reach)
     roots = [reach, allowed] + [f for _p, f in nexts] + [init_allowed] + [f for _p, f in inits]
-    edges = _compile(roots, b.true, order, pos, prog, len(nexts), sift=sift)
+    edges = _compile(roots, guide, b.true, order, pos, prog, len(nexts), sift=sift)
     prog.allowed = edges[0]
     prog.update = [(p, e) for (p, _f), e in zip(nexts, edges[1:1 + len(nexts)])]
     prog.init_allowed = edges[1 + len(nexts)]
@@ -383,14 +383,31 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
     return prog
 
 
-def _compile(roots, src_true, order, pos, prog, n_next, *, sift: bool) -> list[int]:
+def _compile(roots, guide, src_true, order, pos, prog, n_next, *, sift: bool) -> list[int]:
     """Copy `roots` (reach, allowed, nexts..., init_allowed, inits...) into a fresh
-    manager, simplify, sift, and walk them into `prog`; the edges of the final roots."""
+    manager, simplify, sift, and walk them into `prog`; the edges of the final roots.
+
+    The fresh manager starts in the fixed `order`; before the roots, the `guide`
+    BDDs (the spec's constraints, each small in any order) are copied and sifted, then
+    the first two roots, and sifted again, so that the roots are built in an order that
+    suits them (in the fixed order they can be exponentially larger: arrays of clients,
+    say).  Copies run with reordering off and CUDD sifts only live nodes, so every step
+    is a function of the BDDs' meaning, never of the solving manager's current order."""
     mod, m = _fresh_manager()
     m.declare(*order)
     memo: dict = {}
     funcs: list = []
     try:
+        if sift and hasattr(mod, "reorder"):
+            # stage 1: the constraints; stage 2: the reachable states and the allowed
+            # inputs (they place the memory, which no constraint reads); then the rest
+            for stage in (guide, roots[:2]):
+                funcs += [_copy(u, src_true, m, memo) for u in stage]
+                memo.clear()
+                mod.reorder(m)
+                m.configure(reordering=False)
+                if stage is guide:
+                    funcs.clear()
         funcs = [_copy(u, src_true, m, memo) for u in roots]
         memo.clear()
         reach, allowed = funcs[0], funcs[1]
