@@ -5,8 +5,9 @@ either form of `strategy.py`:
 
     SymbolicStrategy   each step is a BDD query on `strategy.relation`
                        (nothing is enumerated: it works for any size)
-    networkx DiGraph   the explicit Mealy machine of `explicit(...)` (or any
-                       graph with the same node attributes), walked edge by edge
+    networkx DiGraph   the explicit Mealy machine of `explicit(...)` (a node
+                       holds the inputs that lead to it) or of `minimize(...)`
+                       (an edge lists the inputs that take it), walked edge by edge
 
 Both follow the controller API of docs/design.md and docs/codegen.md, which
 the generated Python and C controllers implement too:

@@ -586,13 +586,23 @@ def test_explicit_c_needs_at_most_64_input_bits():
 def test_c_without_inputs_or_outputs(tmp_path):
     """Degenerate specs still give warning-free C (no empty structs or arrays)."""
     for text in ("sys y : bool\nguarantee always eventually y\n",
-                 "env x : bool\nsys m : bool\nguarantee G (x -> F m)\n"):
+                 "env x : bool\nsys m : bool\nguarantee G (x -> F m)\n",
+                 "env x : bool\nsys y : bool\nassume init false\n"):  # no state at all
         _game, strategy = _strategy(text)
         files = {}
         for form in ("explicit", "symbolic"):
             g = generate(strategy, "c", form=form, prefix=f"c_{form}", base=f"ctl_{form}")
             files[form] = g.files
         _compile_c(files, tmp_path, extra=["-shared", "-fPIC"])
+        for form in ("explicit", "symbolic"):
+            mod = _load_python(generate(strategy, "python", form=form).files[".py"], "gen")
+            c = mod["Controller"]()
+            ins = {e["name"]: False for e in mod["SCHEMA"]["inputs"]}
+            if "init false" in text:
+                assert _error(c.reset, ins) == "AssumptionViolation"
+            else:
+                c.reset(ins)
+                assert _error(c.step, {**ins, "bogus": 1}) == "InputError"
 
 
 # ---- the command line ---------------------------------------------------------------------

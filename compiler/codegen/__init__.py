@@ -10,7 +10,8 @@ explicit  tables per state of the reachable Mealy machine (`explicit(strategy)`)
 symbolic  a branching program compiled from the strategy's BDDs: its size grows
           with BDD nodes, not with states; a step evaluates one BDD per output bit.
 auto      explicit when the closed loop has at most `AUTO_LIMIT` reachable states
-          (counted symbolically, nothing is enumerated to decide), else symbolic.
+          (counted symbolically, nothing is enumerated to decide), else symbolic;
+          symbolic too for C when the inputs take more than 64 bits.
 
 The generated text depends only on the strategy (spec text, -D values,
 initial reading, seed): it carries the spec's SHA-256 and specc's version,
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 from specc.lang.errors import SpeccUsageError
-from specc.synth.interpret import controller_schema, machine_schema
+from specc.synth.interpret import controller_schema, machine_schema, public_inputs
 from specc.synth.strategy import SymbolicStrategy, explicit
 
 from .c import c_explicit, c_fields, c_symbolic
@@ -66,6 +67,10 @@ def choose_form(strategy: SymbolicStrategy, form: str = "auto", *,
     return "explicit" if count_reachable(strategy) <= limit else "symbolic"
 
 
+def _input_bits(strategy: SymbolicStrategy) -> int:
+    return sum(v.nbits for v in public_inputs(strategy.game))
+
+
 def _size(t: ExplicitTables) -> str:
     return f"{t.n_nodes} states, {t.n_trans} transitions"
 
@@ -81,14 +86,14 @@ def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
     file name (without suffix) the source includes the header by."""
     if target not in TARGETS:
         raise SpeccUsageError(f"unknown target {target!r}; choose one of: " + ", ".join(TARGETS))
+    auto = form == "auto"
     form = choose_form(strategy, form, machine=machine, limit=auto_limit)
+    if auto and target == "c" and machine is None and _input_bits(strategy) > 64:
+        form = "symbolic"  # the explicit C form packs the inputs into 64 bits
     if form == "explicit":
         if machine is None:
             machine = explicit(strategy)
         t = explicit_tables(machine, machine_schema(strategy.game, machine))
-        if target == "c" and t.in_bits > 64 and form == "explicit":
-            raise SpeccUsageError(f"the explicit C form packs the inputs into 64 bits; the "
-                                  f"spec has {t.in_bits} input bits: use --form symbolic")
         m = meta(strategy, "explicit", _size(t) + (", minimised" if machine.graph.get("minimized")
                                                     else ""))
         stats = {"states": t.n_nodes, "transitions": t.n_trans, "dead_ends": t.dead_ends}
