@@ -256,6 +256,10 @@ def _synth(args) -> int:
             timings["minimize"] = time.perf_counter() - t
             after = machine.graph["sizes"]["after"]
             say(f"minimised {after['states']} states, {after['transitions']} transitions")
+        t = time.perf_counter()
+        checked = verify.check(machine, game=game, init=sem)  # the machine that is emitted
+        timings["verify machine"] = time.perf_counter() - t
+        say(f"verified  {checked.summary()}")
     t = time.perf_counter()
     files = _emit(args, emit, strategy, game, machine, form, codegen)
     timings["emit"] = time.perf_counter() - t
