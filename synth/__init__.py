@@ -1,12 +1,22 @@
-"""specc.synth: solving GR(1) games on BDDs (dd.cudd by default, dd.autoref selectable).
+"""specc.synth: solving GR(1) games on BDDs, and the strategies that win them.
 
 `solve(game, init=...)` decides realizability with the Piterman-Pnueli-Sa'ar
-fixpoint and returns a `Solution` with the winning region and the iterates
-kept for strategy extraction.  Imports only `specc.compiler` (its `Game`).
+fixpoint (`gr1.py`, `cpre.py`, `initial.py`) and returns a `Solution` with the
+winning region and the iterates; `strategy.extract` turns them into a
+deterministic symbolic Mealy machine and `strategy.explicit` enumerates it;
+`minimize` merges equivalent states; `verify` checks a strategy against the
+spec independently of the fixpoint; `interpret` runs one step by step;
+`vacuity` explains specs realizable only because the environment cannot move.
+Imports only `specc.compiler` (its `Game`) and `specc.lang`.
 """
+from . import interpret, minimize, vacuity, verify
 from .gr1 import Iterates, Solution, cpre, solve
-from . import vacuity
 from .initial import ALIASES, SEMANTICS, canonical_semantics, check_initial
+from .interpret import InterpretedController
+from .strategy import SymbolicStrategy, explicit, extract
+from .verify import VerificationError
 
 __all__ = ["solve", "cpre", "Solution", "Iterates", "SEMANTICS", "ALIASES",
-           "canonical_semantics", "check_initial", "vacuity"]
+           "canonical_semantics", "check_initial", "vacuity", "extract", "explicit",
+           "SymbolicStrategy", "minimize", "verify", "interpret", "InterpretedController",
+           "VerificationError"]
