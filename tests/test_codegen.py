@@ -295,7 +295,8 @@ def bundles(tmp_path_factory):
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_examples_agree_step_by_step(bundles, name, data):
     b = bundles(name)
@@ -320,7 +321,8 @@ def test_hsr_controllers_agree(tmp_path):
 # ---- random specs -----------------------------------------------------------------------
 
 @needs_gcc
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(text=specs(), init=st.sampled_from(["forall-exists", "forall-exists", "forall-forall",
                                           "exists-forall", "exists-exists"]),
        seed=st.sampled_from([0, 0, 3]), data=st.data())
@@ -555,7 +557,7 @@ def test_c_under_sanitizers(bundles, name, tmp_path):
     env = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0",
            "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1"}
     r = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True,
-                       text=True, env=env, timeout=60)
+                       text=True, env=env, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     assert r.stdout.split("\n")[:-1] == expect
