@@ -243,6 +243,9 @@ class InterpretedController:
             self._minimized = bool(source.graph.get("minimized"))
             self._by_inputs: dict[int, dict[tuple, int]] = {}
             inits: dict[tuple, int] = {}
+            for x, n in source.graph.get("reset", ()) if self._minimized else ():
+                if x in source.nodes[n].get("initial_inputs", ()):  # where reset starts
+                    inits.setdefault(self._key(x), n)
             for n in sorted(n for n in source if source.nodes[n].get("initial")):
                 if self._minimized:
                     for x in source.nodes[n]["initial_inputs"]:

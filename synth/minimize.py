@@ -107,6 +107,9 @@ def _view(machine: nx.DiGraph, outputs: list[str] | None = None) -> _View:
             out[u] = moves
             for d in machine.nodes[u].get("initial_inputs", ()):
                 resets.append((tuple(d[i] for i in inputs), u))
+        # where several nodes take the same reset inputs, the one `reset` names comes first
+        pick = {tuple(d[i] for i in inputs): u for d, u in machine.graph.get("reset", ())}
+        resets.sort(key=lambda r: pick.get(r[0]) != r[1])
     else:
         for u in nodes:
             moves = {}
@@ -245,8 +248,14 @@ def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
     m = nx.DiGraph(spec=machine.graph.get("spec"), variables=variables, inputs=inputs,
                    outputs=outputs, hidden=hidden, minimized=True)
     initial_inputs: dict = defaultdict(set)
+    chosen: dict = {}  # what reset does: the first initial node (graph order) per input
+    for key, n in view.resets:
+        chosen.setdefault(key, block_of[n])
     for key, n in resets:
         initial_inputs[block_of[n]].add(key)
+    # several initial states may share reset inputs (forall-forall): every one stays
+    # initial, and `reset` records the one a controller starts in, as in the original
+    m.graph["reset"] = [(dict(zip(inputs, k)), number[chosen[k]]) for k in sorted(chosen, key=_order)]
     for b in sorted(number, key=number.get):
         ns = sorted(members[b], key=position.get)
         goals = sorted({g for n in ns

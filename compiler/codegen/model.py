@@ -164,6 +164,9 @@ def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
     minimized = bool(machine.graph.get("minimized"))
     node_out, node_int, start, keys, succ = [], [], [0], [], []
     init: dict[int, int] = {}
+    for x, n in machine.graph.get("reset", ()) if minimized else ():
+        if x in machine.nodes[n].get("initial_inputs", ()):  # where reset starts
+            init.setdefault(code_of(x), n)
     for n in nodes:
         data = machine.nodes[n]
         st = data["state"]
