@@ -185,13 +185,13 @@ def main(argv=None) -> int:
         sys.stdout.flush()
     print("\n(* realizable only vacuously, or with dead initial states: see the warning of "
           "`specc check`)")
-    ranked = sorted(done, key=lambda r: -r.get("total", r["wall"] * 10))[:10]
-    print("\nslowest ten (where the time goes):")
+    late = [r for r in done if r["status"] == "timeout"]
+    if late:
+        print(f"\ntimed out after {args.timeout:g} s: " + ", ".join(r["name"] for r in late))
+    ranked = sorted((r for r in done if "total" in r), key=lambda r: -r["total"])[:10]
+    print("\nslowest ten that finished (where the time goes):")
     for r in ranked:
         phases = {k: r.get(k) for k in ("parse", "compile", "fixpoint")}
-        if r["status"] not in ("real", "unreal"):
-            print(f"  {r['name']}: {r['status']} after {r['wall']:.1f} s")
-            continue
         top = max(phases, key=lambda k: phases[k])
         share = 100 * phases[top] / max(r["total"], 1e-9)
         line = (f"  {r['name']}: {r['total']:.2f} s, {top} {share:.0f}% ("
