@@ -6,10 +6,10 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.synth", "specc.runtime",
-            "specc.planners"]
+PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.synth", "specc.testing",
+            "specc.runtime", "specc.planners"]
 FOLDERS = {"lang": "specc.lang", "compiler": "specc.compiler", "synth": "specc.synth",
-           "runtime": "specc.runtime", "planners": "specc.planners"}
+           "testing": "specc.testing", "runtime": "specc.runtime", "planners": "specc.planners"}
 # code generation lives in compiler/codegen/ but is the stage after synth (docs/design.md)
 CODEGEN = "specc.compiler.codegen"
 # which of our packages each stage may import (docs/design.md, docs/architecture.md)
@@ -18,8 +18,13 @@ ALLOWED = {
     "specc.compiler": {"specc.lang"},
     CODEGEN: {"specc.lang", "specc.compiler", "specc.synth"},
     "specc.synth": {"specc.compiler", "specc.lang"},
-    "specc.runtime": set(),
-    "specc.planners": set(),
+    # trace tests read the spec's game (compiler) and may use the verifier (synth)
+    "specc.testing": {"specc.lang", "specc.compiler", "specc.synth"},
+    # the runtime and the planners import nothing of ours but the root exception
+    # (`from specc import SpeccError`): controllers and monitors reach the runtime as
+    # objects with the documented API, built by the CLI (docs/architecture.md)
+    "specc.runtime": {"specc"},
+    "specc.planners": {"specc"},
 }
 
 
