@@ -7,7 +7,9 @@ type rules) -> `build_game` (BDDs on a `BDDBackend`).  Imports only `specc.lang`
 from . import ir
 from .bdd import BACKENDS, BDDBackend, make_backend
 from .elaborate import Model, Property, elaborate
+from .evaluate import codes, compile_formula, decode, evaluate
 from .game import Game, build_game, compile_spec, compile_text
+from .monitor import Event, PropertyInfo, SpecMonitor
 from .symbols import Variable
 from .temporal import Constraint, GR1Spec, classify
 
@@ -15,4 +17,5 @@ __all__ = [
     "ir", "elaborate", "classify", "build_game", "compile_spec", "compile_text",
     "Model", "Property", "GR1Spec", "Constraint", "Game", "Variable",
     "BDDBackend", "make_backend", "BACKENDS",
+    "SpecMonitor", "Event", "PropertyInfo", "compile_formula", "evaluate", "codes", "decode",
 ]
