@@ -30,6 +30,7 @@ from hypothesis import strategies as st
 from specc.cli import main
 from specc.compiler import compile_text
 from specc.compiler.codegen import c_fields, generate
+from specc.compiler.codegen.cbinding import CController
 from specc.compiler.codegen.c import c_explicit
 from specc.compiler.codegen.model import ExplicitTables, meta
 from specc.lang import SpeccUsageError
@@ -93,64 +94,6 @@ def _compile_c(files: dict[str, dict[str, str]], where: pathlib.Path, *,
     assert r.returncode == 0, f"gcc failed:\n{r.stderr}"
     assert r.stderr == "", f"gcc warned:\n{r.stderr}"
     return where / out
-
-
-_CTYPES = {"bool": ctypes.c_bool, "int8_t": ctypes.c_int8, "int16_t": ctypes.c_int16,
-           "int32_t": ctypes.c_int32}
-
-
-def _struct(fields):
-    layout = [(f.field, _CTYPES.get(f.ctype, ctypes.c_int)) for f in fields] or \
-        [("unused", ctypes.c_char)]
-    return type("S", (ctypes.Structure,), {"_fields_": layout})
-
-
-class CController:
-    """A generated C controller behind the Python controller API (through ctypes)."""
-
-    def __init__(self, lib, prefix: str, schema: dict):
-        self.ins, self.outs = c_fields(schema, prefix)
-        self.In, self.Out = _struct(self.ins), _struct(self.outs)
-        self._reset = getattr(lib, f"{prefix}_reset")
-        self._step = getattr(lib, f"{prefix}_step")
-        for fn in (self._reset, self._step):
-            fn.restype = ctypes.c_int
-            fn.argtypes = [ctypes.c_void_p] * 3
-        self.state_buf = ctypes.create_string_buffer(4096)  # zeroed: "not reset"
-
-    def raw(self, fn, inputs: dict) -> tuple[int, dict | None]:
-        x = self.In()
-        for f in self.ins:
-            v = inputs[f.name]
-            if f.kind == "enum":  # a name not declared: an index out of range
-                vals = f.entry["values"]
-                v = vals.index(v) if v in vals else len(vals)
-            setattr(x, f.field, v)
-        y = self.Out()
-        rc = fn(self.state_buf, ctypes.byref(x), ctypes.byref(y))
-        if rc != 0:
-            return rc, None
-        out = {}
-        for f in self.outs:
-            v = getattr(y, f.field)
-            out[f.name] = f.entry["values"][v] if f.kind == "enum" else v
-        return rc, out
-
-    def _call(self, fn, inputs):
-        rc, out = self.raw(fn, inputs)
-        if rc == 1:
-            raise AssumptionViolation("C: CTRL_ERR_ASSUMPTION")
-        if rc == 2:
-            raise NotResetError("C: CTRL_ERR_NOT_RESET")
-        if rc != 0:
-            raise RuntimeError(f"C: status {rc}")
-        return out
-
-    def reset(self, inputs):
-        return self._call(self._reset, inputs)
-
-    def step(self, inputs):
-        return self._call(self._step, inputs)
 
 
 class Bundle:

@@ -1,0 +1,133 @@
+"""From a spec to running controllers in every form: the glue the runtime, the
+trace tests and the CLI share.
+
+The stages import one way (lang -> compiler -> synth -> codegen -> runtime,
+docs/architecture.md); this module sits above all of them, like the CLI, and
+does the whole pipeline for a caller who has a spec and wants something that
+steps:
+
+    b = SpecBundle.from_file("examples/hsr_delivery.gr1", defines={"BL_INIT_LO": 12})
+    ctl = b.controller("c")          # "interpreted" | "python" | "c"
+    mon = b.monitor()                # a fresh SpecMonitor for the same spec
+
+Forms (every one has `reset`, `step`, `schema`; docs/codegen.md):
+
+interpreted  `InterpretedController` over the symbolic strategy (each step a BDD
+             query): the reference semantics, and the only form that can
+             `resume` from an arbitrary winning state (the runtime's `recover`)
+python       the generated Python module (explicit tables of the minimised
+             machine), loaded from its text without touching the disk
+c            the generated C controller compiled by gcc into a shared object in a
+             private temporary folder, called through ctypes (`codegen.cbinding`)
+
+The strategy is checked by the independent verifier before any form is built
+(`synth.verify`); the minimised machine preserves every input/output sequence
+(`synth.minimize`), so all forms give the same outputs for the same inputs.
+"""
+from __future__ import annotations
+
+import tempfile
+import weakref
+from functools import cached_property
+from typing import Mapping
+
+from specc.compiler import SpecMonitor, compile_spec
+from specc.lang import SpeccError
+from specc.lang.slugs import format_for, parse_as
+from specc.synth import canonical_semantics, solve
+
+__all__ = ["SpecBundle", "UnrealizableError", "CONTROLLER_FORMS"]
+
+CONTROLLER_FORMS = ("interpreted", "python", "c")
+
+
+class UnrealizableError(SpeccError, ValueError):
+    """No controller exists for the spec (the CLI's exit status 1)."""
+
+    kind = "unrealizable"
+
+
+class SpecBundle:
+    """One spec, solved once: its game, strategy, machine and controllers of every form."""
+
+    def __init__(self, text: str, file: str = "<input>", *, fmt: str | None = None,
+                 defines: Mapping[str, int | bool] | None = None, init: str = "forall-exists",
+                 seed: int = 0, backend: str = "cudd"):
+        from specc.synth.strategy import extract
+        from specc.synth.verify import check
+
+        self.text, self.file = text, file
+        self.init = canonical_semantics(init)
+        self.seed = seed
+        spec = parse_as(fmt or format_for(file), text, file)
+        self.game = compile_spec(spec, defines=dict(defines or {}), backend=backend)
+        sol = solve(self.game, init=self.init, early_stop=False, keep_iterates=True)
+        if not sol.realizable:
+            raise UnrealizableError(f"{file}: the spec is unrealizable under --init {self.init}: "
+                                    "no controller exists")
+        self.strategy = extract(self.game, sol, seed=seed)
+        check(self.strategy)  # raises VerificationError (a bug of ours) if it fails
+        self._tmp: tempfile.TemporaryDirectory | None = None
+
+    @classmethod
+    def from_file(cls, path: str, **kw) -> "SpecBundle":
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            from specc.lang import SpeccUsageError
+            raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
+        return cls(text, path, **kw)
+
+    # ---- the pieces, built on first use
+    @cached_property
+    def machine(self):
+        """The minimised explicit Mealy machine (monitors hidden) the generated forms run."""
+        from specc.synth.minimize import minimize
+        from specc.synth.strategy import explicit
+        return minimize(explicit(self.strategy), hide_monitors=True)
+
+    @cached_property
+    def python_source(self) -> str:
+        from specc.compiler import codegen
+        return codegen.generate(self.strategy, "python", form="explicit",
+                                machine=self.machine).files[".py"]
+
+    @cached_property
+    def _python_namespace(self) -> dict:
+        ns: dict = {"__name__": "specc_generated_controller"}
+        exec(compile(self.python_source, f"<generated from {self.file}>", "exec"), ns)  # noqa: S102
+        return ns
+
+    @cached_property
+    def _c_library(self) -> str:
+        from specc.compiler import codegen
+        from specc.compiler.codegen.cbinding import compile_shared
+        gen = codegen.generate(self.strategy, "c", form="explicit", machine=self.machine,
+                               prefix="ctrl", base="controller")
+        self._tmp = tempfile.TemporaryDirectory(prefix="specc-c-")
+        weakref.finalize(self, self._tmp.cleanup)
+        return compile_shared(gen.files, self._tmp.name, base="controller")
+
+    @property
+    def schema(self) -> dict:
+        from specc.synth.interpret import controller_schema
+        return controller_schema(self.game)
+
+    def controller(self, form: str = "interpreted"):
+        """A fresh controller of `form` (see the module docstring)."""
+        if form == "interpreted":
+            from specc.synth.interpret import InterpretedController
+            return InterpretedController(self.strategy)
+        if form == "python":
+            return self._python_namespace["Controller"]()
+        if form == "c":
+            from specc.compiler.codegen.cbinding import CController
+            return CController(self._c_library, "ctrl", self._python_namespace["SCHEMA"])
+        from specc.lang import SpeccUsageError
+        raise SpeccUsageError(f"unknown controller form {form!r}; use one of "
+                              + ", ".join(CONTROLLER_FORMS))
+
+    def monitor(self) -> SpecMonitor:
+        """A fresh monitor of the spec's properties (`compiler.monitor`)."""
+        return SpecMonitor(self.game.spec)
