@@ -1,5 +1,8 @@
-"""specc.planners: low-level planners, starting with the series-elastic-actuator
-sequential-linear-programming planner of Schlossman (2019), chapter 2.  Built by
-the SEA planner issue; the package exists so that the import root is complete."""
+"""specc.planners: low-level planners.
 
-__all__: list[str] = []
+* `specc.planners.sea` - the series-elastic-actuator sequential-linear-programming
+  trajectory planner of Schlossman (2019), chapter 2.
+"""
+from specc.planners import sea
+
+__all__ = ["sea"]

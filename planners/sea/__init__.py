@@ -1,0 +1,29 @@
+"""specc.planners.sea: the actuator-centred sequential-linear-programming planner
+for robots driven by series elastic actuators (Schlossman 2019, chapter 2).
+
+Modules, in the order of the thesis:
+
+* `actuator`   - the three-mass SEA, pseudo-mass and p-joint Kronecker form (2.1-2.11)
+* `robot`      - the `Robot` / `ContactModel` protocols a robot implements (2.12, 2.22)
+* `task`       - horizon, limits, end-point constraints and cost (2.21, 2.23, 2.24)
+* `discretize` - exact ZOH and the author's code's input matrix (2.18-2.19)
+* `linearize`  - impedance, F' elimination, A_lin / B_lin / bias, wrench terms (2.13-2.20)
+* `draco`, `p170` - the two shipped robots (2.4, 2.6)
+"""
+from specc.planners.sea.actuator import ActuatorModel, SEAParams, continuous_model, descriptor
+from specc.planners.sea.discretize import DISCRETIZATIONS, discretize
+from specc.planners.sea.draco import DracoLeg, draco_leg
+from specc.planners.sea.errors import InfeasibleError, ModelError, PlannerError
+from specc.planners.sea.linearize import (DiscreteModel, Linearization, build_model,
+                                          equilibrium, impedance, linearize)
+from specc.planners.sea.robot import ContactModel, Robot
+from specc.planners.sea.task import Task
+
+__all__ = [
+    "SEAParams", "ActuatorModel", "descriptor", "continuous_model",
+    "DISCRETIZATIONS", "discretize",
+    "Robot", "ContactModel", "Task",
+    "DiscreteModel", "Linearization", "build_model", "impedance", "linearize", "equilibrium",
+    "DracoLeg", "draco_leg",
+    "PlannerError", "ModelError", "InfeasibleError",
+]
