@@ -17,6 +17,7 @@ column and a caret under the offending text.  Reference: docs/cli.md.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import sys
@@ -37,6 +38,12 @@ EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
 EMITS = ("python", "c", "json", "dot", "svg", "png")
 CONVERT_TO = ("gr1", "slugsin", "structuredslugs")
 AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
+
+# Subcommands defined in modules of their own: each has `add_parser(sub,
+# common_options, parser_class)` (registers its parser, `set_defaults(run=...)`)
+# and `run(args) -> int`.  They import heavy libraries inside `run`, so that
+# `specc check` starts as fast as before.
+_COMMAND_MODULES: tuple[str, ...] = ()
 
 _SEMANTICS_TEXT = {
     "forall-exists": "for every initial input allowed by the assumptions there is an initial "
@@ -93,6 +100,8 @@ def _build_parser() -> argparse.ArgumentParser:
                    "structuredslugs write the spec for these values)")
     v.add_argument("-o", dest="out", default=None, metavar="OUT",
                    help="output file (default: standard output)")
+    for name in _COMMAND_MODULES:
+        importlib.import_module(name).add_parser(sub, _common_options, _Parser)
     return p
 
 
@@ -383,6 +392,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _synth(args)
         if args.command == "convert":
             return _convert(args)
+        if getattr(args, "run", None) is not None:
+            return args.run(args)
         raise SpeccUsageError(f"unknown command {args.command}")  # pragma: no cover
     except SpeccError as e:
         print(e.render(), file=sys.stderr)
