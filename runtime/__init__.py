@@ -1,6 +1,23 @@
-"""specc.runtime: executing controllers against plant adapters (monitors, traces,
-simulated HSR skills).  Built by the runtime issue; the package exists so that
-the import root is complete.  It will depend on synth/compiler outputs only
-through the generated controller API (`docs/design.md`)."""
+"""specc.runtime: executing controllers against plant adapters.
 
-__all__: list[str] = []
+docs/runtime.md.  `Executor`/`run` drive any controller with the common API
+(`reset`, `step`; interpreted, generated Python, generated C) against a plant
+adapter (`sense`, `act`, `tick`: `adapter.PlantAdapter`), check every step with
+a monitor compiled from the spec (`specc.compiler.SpecMonitor`, passed in), apply
+the declared policy after an assumption violation (stop, hold, recover), and
+write the run as JSON Lines (`trace`).  The simulated HSR work cell of
+Schlossman (2019, chapter 3) is a plant adapter here too.
+
+The runtime imports nothing of specc's stages: controllers and monitors reach it
+as objects with the documented API (docs/design.md, docs/architecture.md).
+"""
+
+from .adapter import Controller, PlantAdapter
+from .executor import POLICIES, Executor, RunResult, RuntimeConfigError, run
+from .trace import TRACE_VERSION, TraceError, TraceWriter, read_trace
+
+__all__ = [
+    "Executor", "run", "RunResult", "POLICIES", "RuntimeConfigError",
+    "PlantAdapter", "Controller",
+    "TraceWriter", "read_trace", "TraceError", "TRACE_VERSION",
+]

@@ -319,6 +319,49 @@ class InterpretedController:
     def is_dead_end(self) -> bool:
         return not self.legal_inputs()
 
+    def resume(self, inputs: Mapping, outputs: Mapping | None = None) -> dict:
+        """Jump to a winning state whose inputs are `inputs` and return its outputs.
+
+        The runtime's `recover` policy (docs/runtime.md): after the environment
+        broke an assumption, the controller's state no longer matches the world.
+        Among the states the strategy can continue from (those with a move) with
+        these inputs, take one that agrees with `outputs` (the last outputs, i.e.
+        where the robot physically is) on as many output variables as possible,
+        in spec order, then keeps the current memory and monitor values when it
+        can; ties go to the least state in the order of `reset`.  No such state:
+        `AssumptionViolation`, and nothing changes.  Symbolic strategies only
+        (an explicit machine does not know the states it did not enumerate)."""
+        if self._mode != "bdd":
+            raise ControllerError("resume needs the symbolic strategy (InterpretedController"
+                                  "(strategy)); an explicit machine knows only its own states")
+        x = check_inputs(self.schema["inputs"], inputs)
+        s, g = self._strategy, self._game
+        b = g.bdd
+        primed = hidden_bits(g)[1] + g.xp + g.yp + s.mem_next_bits
+        u = b.bdd.let(self._bits_of(x), b.exist(primed, s.relation))
+        if u == b.false:
+            raise AssumptionViolation(f"no winning state with the inputs {_show(x)}", x)
+        prefer: list[tuple[str, object]] = list((outputs or {}).items())
+        if self._state is not None:
+            prefer += [(k, v) for k, v in self._state.items()
+                       if k == MEMORY or k.startswith("__")]
+        for name, value in prefer:
+            if name not in self._outputs and name != MEMORY and not name.startswith("__"):
+                continue
+            try:
+                bits = self._bits_of({name: value})
+            except (KeyError, ValueError):
+                continue
+            cube = b.true
+            for bit, on in bits.items():
+                cube &= b.var(bit) if on else ~b.var(bit)
+            if (u & cube) != b.false:
+                u &= cube
+        rest = hidden_bits(g)[0] + g.y + s.mem_bits
+        cands = [self._full({**self._bits_of(x), **a}) for a in b.pick_iter(u, rest)]
+        self._state = min(cands, key=self._state_order)
+        return self._result(self._state)
+
     def _sort_key(self, key: tuple) -> tuple:
         return tuple(value_code(e, v) for e, v in zip(self.schema["inputs"], key))
 
