@@ -17,6 +17,8 @@ from specc.planners.sea.errors import InfeasibleError, ModelError, PlannerError
 from specc.planners.sea.linearize import (DiscreteModel, Linearization, build_model,
                                           equilibrium, impedance, linearize)
 from specc.planners.sea.robot import ContactModel, Robot
+from specc.planners.sea.simulate import (ConsistencyReport, Simulation, consistency,
+                                         consistency_reports, simulate)
 from specc.planners.sea.task import Task
 
 __all__ = [
@@ -26,4 +28,5 @@ __all__ = [
     "DiscreteModel", "Linearization", "build_model", "impedance", "linearize", "equilibrium",
     "DracoLeg", "draco_leg",
     "PlannerError", "ModelError", "InfeasibleError",
+    "Simulation", "ConsistencyReport", "simulate", "consistency", "consistency_reports",
 ]
