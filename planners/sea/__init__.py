@@ -19,6 +19,8 @@ from specc.planners.sea.linearize import (DiscreteModel, Linearization, build_mo
 from specc.planners.sea.robot import ContactModel, Robot
 from specc.planners.sea.simulate import (ConsistencyReport, Simulation, consistency,
                                          consistency_reports, simulate)
+from specc.planners.sea.studies import (PseudoMassSweep, ZeroInputResult, pseudo_mass_sweep,
+                                        zero_input_test)
 from specc.planners.sea.task import Task
 
 __all__ = [
@@ -29,4 +31,5 @@ __all__ = [
     "DracoLeg", "draco_leg",
     "PlannerError", "ModelError", "InfeasibleError",
     "Simulation", "ConsistencyReport", "simulate", "consistency", "consistency_reports",
+    "ZeroInputResult", "zero_input_test", "PseudoMassSweep", "pseudo_mass_sweep",
 ]
