@@ -113,6 +113,7 @@ class ZeroInputResult:
     z_iterates: np.ndarray
     x: np.ndarray
     energy: np.ndarray
+    continuous_t: np.ndarray
     continuous_energy: np.ndarray
     q_final: np.ndarray
     continuous_q_final: np.ndarray
@@ -201,7 +202,7 @@ def zero_input_test(robot: Robot, q0, *, dt: float = 1e-4, horizon: float = 0.59
                            discretization=discretization, iterations=len(errors),
                            converged=converged, fallbacks=fallbacks, errors=np.array(errors),
                            z_iterates=np.stack(zs), x=X_hat, energy=energy,
-                           continuous_energy=cont, q_final=q_final,
+                           continuous_t=sim.t, continuous_energy=cont, q_final=q_final,
                            continuous_q_final=sim.q[-1])
 
 
