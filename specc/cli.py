@@ -43,7 +43,7 @@ AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 # common_options, parser_class)` (registers its parser, `set_defaults(run=...)`)
 # and `run(args) -> int`.  They import heavy libraries inside `run`, so that
 # `specc check` starts as fast as before.
-_COMMAND_MODULES: tuple[str, ...] = ("specc.cli_run", "specc.cli_plan")
+_COMMAND_MODULES: tuple[str, ...] = ("specc.cli_run", "specc.cli_plan", "specc.cli_test")
 
 _SEMANTICS_TEXT = {
     "forall-exists": "for every initial input allowed by the assumptions there is an initial "

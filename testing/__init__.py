@@ -1,5 +1,29 @@
-"""specc.testing: hypothesis strategies that draw environment traces from a spec,
-and checks of any controller (synthesized, generated or hand-written) against
-its guarantees.  Built by the trace-testing issue (docs/testing.md)."""
+"""specc.testing: test any controller (synthesized, generated, edited or hand-written)
+against its spec with hypothesis (docs/testing.md).
 
-__all__: list[str] = []
+    from hypothesis import given, settings
+    from specc.testing import load, env_traces, check_controller
+
+    spec = load("examples/hsr_delivery.gr1")
+
+    @settings(derandomize=True, database=None)
+    @given(env_traces(spec, length=30, mode="fair"))
+    def test_my_controller(plan):
+        check_controller(spec, MyController(), plan)
+
+`env_traces` draws the environment's choices (`TracePlan`), `check_controller`
+realises them in closed loop against the controller and checks sys init, sys
+safety and, on fair lassos, sys justice; a failure raises `CounterexampleError`
+with the trace as a table.  `controller_machine` is the same as a hypothesis
+`RuleBasedStateMachine`.
+"""
+from .check import check_controller
+from .model import Move, SpecModel, load, model_of
+from .run import ClosedLoop, memory_probe
+from .stateful import controller_machine
+from .strategies import MODES, TracePlan, env_traces
+from .trace import CounterexampleError, Trace
+
+__all__ = ["env_traces", "check_controller", "controller_machine", "CounterexampleError",
+           "Trace", "TracePlan", "SpecModel", "Move", "load", "model_of", "MODES",
+           "ClosedLoop", "memory_probe"]

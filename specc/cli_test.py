@@ -1,0 +1,155 @@
+"""`specc test SPEC --controller MODULE:NAME`: hypothesis trace tests from the command line.
+
+    specc test SPEC --controller MODULE:NAME [--examples K] [--length L]
+               [--mode safe|fair|adversarial|all] [--seed S] [--from ...] [-D ...] [--init ...]
+
+MODULE is a module name (importable from the current directory) or a path to a
+`.py` file; NAME a class or a factory called with no arguments for each trace,
+or an object with `reset` and `step` (reset at the start of each trace).  The
+checks are those of `specc.testing.check_controller` (docs/testing.md).  Exit
+status: 0 no counterexample, 1 a counterexample (printed, shrunk by
+hypothesis), 2 invalid input (the spec, the controller reference, options).
+"""
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import sys
+import time
+
+from specc.lang import SpeccUsageError
+
+__all__ = ["add_parser", "run", "load_controller"]
+
+MODES = ("safe", "fair", "adversarial")
+
+
+def add_parser(sub, common_options, parser_class) -> None:
+    p = sub.add_parser("test", help="test a controller against the spec on hypothesis traces")
+    common_options(p)
+    p.add_argument("--controller", required=True, metavar="MODULE:NAME",
+                   help="the controller: a module (or .py file) and a class, factory or object")
+    p.add_argument("--examples", type=int, default=200, metavar="K",
+                   help="traces per mode (default 200)")
+    p.add_argument("--length", type=int, default=30, metavar="L",
+                   help="at most L steps per trace prefix (default 30)")
+    p.add_argument("--mode", default="all", choices=MODES + ("all",),
+                   help="which traces: safe, fair (lassos; liveness), adversarial, or all "
+                   "(default)")
+    p.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="hypothesis' seed (default 0): the same seed, the same traces")
+    p._parser_class = parser_class
+    p.set_defaults(run=run)
+
+
+def _import(module: str):
+    if module.endswith(".py") or os.sep in module or "/" in module:
+        if not os.path.isfile(module):
+            raise SpeccUsageError(f"--controller: no such file {module}")
+        name = "specc_test_" + "".join(c if c.isalnum() else "_"
+                                        for c in os.path.splitext(os.path.basename(module))[0])
+        spec = importlib.util.spec_from_file_location(name, module)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+        return mod
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())
+    return importlib.import_module(module)
+
+
+def load_controller(ref: str):
+    """`MODULE:NAME` -> a function making a fresh (or reset-able) controller."""
+    module, sep, name = ref.rpartition(":")
+    if not sep or not module or not name:
+        raise SpeccUsageError(f"--controller {ref!r}: expected MODULE:NAME, e.g. "
+                              "my_controllers:HandWritten or ./ctl.py:Controller")
+    try:
+        mod = _import(module)
+    except SpeccUsageError:
+        raise
+    except ImportError as e:
+        raise SpeccUsageError(f"--controller {ref!r}: cannot import {module}: {e}") from None
+    except Exception as e:  # the user's module failed while it was imported
+        raise SpeccUsageError(f"--controller {ref!r}: importing {module} raised "
+                              f"{type(e).__name__}: {e}") from None
+    obj = getattr(mod, name, None)
+    if obj is None:
+        raise SpeccUsageError(f"--controller {ref!r}: {module} has no attribute {name!r}")
+
+    def is_controller(x) -> bool:
+        return callable(getattr(x, "reset", None)) and callable(getattr(x, "step", None))
+
+    if is_controller(obj) and not isinstance(obj, type):
+        return lambda: obj
+    if not callable(obj):
+        raise SpeccUsageError(f"--controller {ref!r}: {name} is not a controller (no reset "
+                              "and step), a class or a factory")
+    try:
+        made = obj()
+    except Exception as e:
+        raise SpeccUsageError(f"--controller {ref!r}: {name}() raised {type(e).__name__}: "
+                              f"{e}") from None
+    if not is_controller(made):
+        raise SpeccUsageError(f"--controller {ref!r}: {name}() made a {type(made).__name__}, "
+                              "which has no reset(inputs) and step(inputs) methods")
+    return obj
+
+
+def run(args) -> int:
+    from hypothesis import HealthCheck, Verbosity, given, seed, settings
+
+    from specc.cli import _defines, _read
+    from specc.compiler import compile_spec
+    from specc.lang.slugs import format_for, parse_as
+    from specc.testing import CounterexampleError, SpecModel, check_controller, env_traces
+
+    if args.examples < 1:
+        raise SpeccUsageError(f"--examples must be at least 1, not {args.examples}")
+    if args.length < 0:
+        raise SpeccUsageError(f"--length must be at least 0, not {args.length}")
+    make = load_controller(args.controller)
+    text, name = _read(args.file)
+    t0 = time.perf_counter()
+    game = compile_spec(parse_as(args.fmt or format_for(args.file), text, name),
+                        defines=_defines(args.defines), backend=args.backend)
+    for w in game.warnings:
+        print(w.render(text), file=sys.stderr)
+    model = SpecModel(game)
+    print(f"spec        {name}")
+    print(f"controller  {args.controller}")
+    modes = MODES if args.mode == "all" else (args.mode,)
+    total = 0
+    for mode in modes:
+        stats = {"traces": 0, "steps": 0, "dead end": 0, "loops": 0, "fair": 0}
+
+        @settings(max_examples=args.examples, database=None, deadline=None,
+                  verbosity=Verbosity.quiet, print_blob=False,
+                  suppress_health_check=list(HealthCheck))
+        @seed(args.seed)
+        @given(env_traces(model, length=args.length, mode=mode))
+        def trace_test(plan):
+            tr = check_controller(model, make(), plan)
+            stats["traces"] += 1
+            stats["steps"] += tr.steps
+            stats["dead end"] += tr.end == "dead end"
+            stats["loops"] += tr.loop_start is not None
+            stats["fair"] += bool(tr.fair)
+
+        try:
+            trace_test()
+        except CounterexampleError as e:
+            print(f"mode        {mode}: COUNTEREXAMPLE (shrunk by hypothesis)\n")
+            print(e.render())
+            print(f"\nverdict     FAILED ({mode} traces, seed {args.seed})")
+            return 1
+        total += stats["traces"]
+        line = (f"mode        {mode}: {stats['traces']} traces, {stats['steps']} steps ok "
+                f"({stats['dead end']} ended at a dead end")
+        if mode == "fair":
+            line += f"; {stats['loops']} lassos, {stats['fair']} fair: liveness judged"
+        print(line + ")")
+    print(f"verdict     PASSED (no counterexample in {total} traces)")
+    print(f"time        {time.perf_counter() - t0:.2f} s")
+    return 0

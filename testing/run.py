@@ -1,0 +1,328 @@
+"""The closed loop of a spec's environment and a controller, checked step by step.
+
+`ClosedLoop` drives any object with the controller API (`reset(inputs) ->
+outputs`, `step(inputs) -> outputs`) and judges every step with the spec's
+`SpecMonitor` (sys init, sys safety, ranges; justice goals tracked).  The
+monitor's verdict depends only on (current closed-loop state, next inputs,
+next outputs), so it is memoised in the `SpecModel` under that key: a
+transition is judged once, and a trace that revisits it costs two dictionary
+look-ups and the controller's own step.  The closed-loop state key is the codes
+of every variable of the game (inputs, outputs and the compiler's monitor
+variables, which the monitor computes), in spec order.
+
+`realise(model, controller, plan)` plays a `TracePlan` (the choices hypothesis
+draws) and `replay(model, controller, trace)` the inputs of a `Trace`; both
+return the realised `Trace` or raise `CounterexampleError`.
+
+Lassos (fair plans).  After the prefix the environment follows a *policy*:
+the first time a closed-loop state is seen in the loop phase the plan's next
+choice picks its move, and every later visit repeats it.  The controller is
+deterministic, so the run of the two is eventually periodic.  The loop closes
+when a state repeats; the state includes the controller's memory when the
+controller shows it (`node`, else `state`, as the generated and interpreted
+controllers do), and then the repetition is exact.  A controller that hides
+its memory is run through the loop a second time and the loop counts only if
+the same closed-loop states come back in the same order (a controller that
+counts laps invisibly can defeat this; give it a `state` property).  On a
+closed loop in which every environment goal holds, every system goal must hold
+too, else the run violates `G F` of that goal for ever.
+"""
+from __future__ import annotations
+
+import operator
+from typing import Callable, Mapping
+
+from .model import Move, SpecModel
+from .trace import CounterexampleError, Trace
+
+__all__ = ["ClosedLoop", "realise", "replay", "memory_probe"]
+
+def memory_probe(controller) -> Callable[[], object] | None:
+    """How to read a controller's memory (`node`, else a frozen `state`), or None."""
+    if getattr(controller, "node", None) is not None:
+        return lambda: controller.node
+    st = getattr(controller, "state", None)
+    if isinstance(st, Mapping):
+        return lambda: tuple(controller.state.items())
+    return None
+
+
+class ClosedLoop:
+    """One controller against a spec: reset, step, verdicts memoised (module docstring)."""
+
+    def __init__(self, model: SpecModel, controller, *, mode: str = "replay"):
+        self.model = model
+        self.ctl = controller
+        self.key: tuple | None = None
+        self.trace = Trace(mode=mode, input_names=model.input_names,
+                           output_names=model.output_names)
+        self.held: list[frozenset] = []  # per step: the justice goals that held
+        names = model.output_names
+        get = operator.itemgetter(*names) if names else (lambda y: ())
+        self._get_outputs = get if len(names) != 1 else (lambda y: (get(y),))
+
+    # ---- failures
+    def fail(self, message: str, reason: str, prop=None, cause: BaseException | None = None):
+        err = CounterexampleError(message, trace=self.trace, step=len(self.trace) - 1,
+                                  reason=reason, prop=prop, file=self.model.file,
+                                  source=self.model.spec.source)
+        self.trace.end = "violation"
+        if cause is not None:
+            err.__cause__ = cause
+        raise err
+
+    def _call(self, fn, move: Move, what: str):
+        t = len(self.trace)
+        self.trace.inputs.append(move.values)  # shared with the model's move lists: read only
+        try:
+            y = fn(dict(move.values))
+        except Exception as e:  # the controller's own failure, reported as a counterexample
+            self.trace.outputs.append({})
+            refused = "assumption" in type(e).__name__.lower() or isinstance(e, ValueError)
+            self.fail(f"the controller {'refused' if refused else 'raised'} on inputs the "
+                      f"assumptions allow ({what} at step {t}): {type(e).__name__}: {e}",
+                      "refused" if refused else "exception", cause=e)
+        if type(y) is not dict and not isinstance(y, Mapping):
+            self.trace.outputs.append({})
+            self.fail(f"the controller's {what} at step {t} returned {type(y).__name__}, "
+                      "not a mapping from output names to values", "output")
+        self.trace.outputs.append(dict(y))
+        return y
+
+    def _judge(self, events, held, key):
+        self.held.append(held)
+        bad = [(p, d) for p, d in events if p.side == "sys"]
+        if bad:
+            p, d = bad[0]
+            t = len(self.trace) - 1
+            more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+            extra = f": {d}" if d else ""
+            self.fail(f"guarantee `{p.name}` [{p.part}] violated at step {t}{extra}{more}",
+                      "range" if p.part == "range" else ("init" if p.part == "init" else
+                                                         "safety"), prop=p)
+        self.key = key
+        if events:  # the environment entered a state it has no legal move from
+            self.key = None
+
+    @staticmethod
+    def _verdict(mon, events) -> tuple:
+        key = None if mon.cur is None else tuple(mon.cur[n] for n in mon_names(mon))
+        held = frozenset(n for n, s in mon.since.items() if s == 0)
+        return key, tuple((e.prop, e.detail) for e in events), held
+
+    def _outputs_key(self, y):
+        try:
+            k = self._get_outputs(y)
+            hash(k)
+            return k
+        except (KeyError, TypeError):  # missing outputs, unhashable values: judged uncached
+            return None
+
+    # ---- the run
+    def reset(self, move: Move) -> None:
+        y = self._call(self.ctl.reset, move, "reset")
+        yk = self._outputs_key(y)
+        ck = (move.codes, yk)
+        got = self.model.starts.get(ck) if yk is not None else None
+        if got is None:
+            mon = self.model.shared_monitor
+            ev = mon.start({**move.values, **y})
+            got = self._verdict(mon, ev)
+            if yk is not None:
+                self.model.starts[ck] = got
+        key, events, held = got
+        self._judge(events, held, key)
+
+    def accepts(self, values: Mapping) -> bool:
+        """Do the assumptions allow the next inputs `values` in the current state?"""
+        if self.key is None:
+            return False
+        mon = self.model.shared_monitor
+        mon.cur = dict(zip(mon_names(mon), self.key))
+        return mon.would_accept(values)
+
+    def step(self, move: Move) -> None:
+        prev = self.key
+        y = self._call(self.ctl.step, move, "step")
+        yk = self._outputs_key(y)
+        ck = (prev, move.codes, yk)
+        got = self.model.transitions.get(ck) if yk is not None else None
+        if got is None:
+            mon = self.model.shared_monitor
+            mon.reset_counters()
+            mon.cur = dict(zip(mon_names(mon), prev))
+            mon.step_no = len(self.trace) - 2
+            ev = mon.inputs(move.values)
+            if not ev:
+                ev = mon.outputs(y)
+            got = self._verdict(mon, ev)
+            if yk is not None:
+                self.model.transitions[ck] = got
+        key, events, held = got
+        self._judge(events, held, key)
+
+    def judge_loop(self, start: int) -> None:
+        """The lasso closing at the current step onto step `start`: fairness, then liveness."""
+        tr = self.trace
+        tr.loop_start = start
+        tr.end = "loop"
+        seen = frozenset().union(*self.held[start + 1:])
+        env = [info.name for info, _f, _n in self.model.shared_monitor.goals["env"]]
+        tr.fair = all(n in seen for n in env)
+        if not tr.fair:
+            return
+        for info, _f, _n in self.model.shared_monitor.goals["sys"]:
+            if info.name not in seen:
+                self.fail(f"guarantee `{info.name}` [justice] never holds on a fair loop: "
+                          f"the closed loop returns from step {len(tr) - 1} to step {start}, "
+                          f"every assumption goal holds in the loop, and `{info.name}` "
+                          f"holds at none of steps {start + 1}..{len(tr) - 1}",
+                          "liveness", prop=info)
+
+
+def mon_names(mon) -> tuple:
+    names = getattr(mon, "_specc_testing_names", None)
+    if names is None:
+        names = tuple(v.name for v in mon.variables)
+        mon._specc_testing_names = names
+    return names
+
+
+# ---- playing a plan -------------------------------------------------------------------
+
+def _pick(model: SpecModel, moves: list[Move], choice: bytes, adversarial: bool) -> Move:
+    """Three bytes of the plan -> one move (zeros: the first move)."""
+    a, b, c = choice[0], choice[1], choice[2]
+    n = len(moves)
+    idx = (b << 8) | c
+    if adversarial and a < 128:
+        return moves[idx % min(n, 3)]  # among the hardest few
+    if a >= 224 and model.inputs:  # a boundary: an input at its least/greatest legal value
+        return model.extreme(moves, b % len(model.inputs), bool(c & 1))
+    return moves[idx % n]
+
+
+def _chunks(data: bytes):
+    for i in range(0, len(data) - 2, 3):
+        yield data[i:i + 3]
+
+
+_ZERO = b"\0\0\0"
+
+
+def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
+    """Play `plan` (a `TracePlan`) against `controller`; the realised `Trace`."""
+    loop = ClosedLoop(model, controller, mode=plan.mode)
+    tr = loop.trace
+    init = model.initial_moves()
+    if not init:
+        tr.end = "dead end"
+        return tr
+    adversarial = plan.mode == "adversarial"
+    goals = len(model.env_goals)
+    fair = plan.mode == "fair"
+    gi = 0
+
+    def moves_here():
+        if fair and goals:
+            return model.goal_moves(loop.key, gi)
+        if adversarial:
+            return model.hard_moves(loop.key)
+        return model.moves(loop.key)
+
+    def advance():
+        nonlocal gi
+        if goals and model.env_goals[gi][0] in loop.held[-1]:
+            gi = (gi + 1) % goals
+
+    loop.reset(_pick(model, init, plan.init, adversarial))
+    for ch in _chunks(plan.steps):
+        if loop.key is None:
+            break
+        ms = moves_here()
+        if not ms:
+            tr.end = "dead end"
+            return tr
+        loop.step(_pick(model, ms, ch, adversarial))
+        advance()
+    if loop.key is None:
+        tr.end = "dead end"
+        return tr
+    if not fair:
+        tr.end = "length"
+        return tr
+    probe = memory if memory is not None else memory_probe(controller)
+    mem = probe or (lambda: None)
+    policy: dict = {}
+    seen: dict = {}  # loop-phase state -> trace index of its first visit
+    hist: dict = {}  # trace index -> loop-phase state
+    pending: tuple | None = None  # (repeat index, period) of a loop being run again
+    choices = _chunks(plan.loop)
+    t0 = len(tr)
+    while len(tr) - t0 < plan.max_loop:
+        if loop.key is None:
+            tr.end = "dead end"
+            return tr
+        k = (loop.key, gi, mem())
+        t = len(tr) - 1
+        hist[t] = k
+        if pending is not None:
+            again, period = pending
+            if k != hist[t - period]:  # not periodic after all: look for a loop afresh
+                pending, seen = None, {k: t}
+            elif t == again + period:
+                loop.judge_loop(again)
+                return tr
+        elif k in seen:
+            if probe is not None:  # the controller's memory is in the key: an exact loop
+                loop.judge_loop(seen[k])
+                return tr
+            pending = (t, t - seen[k])
+        else:
+            seen[k] = t
+        m = policy.get(k)
+        if m is None:
+            ms = moves_here()
+            if not ms:
+                tr.end = "dead end"
+                return tr
+            # the loop keeps to the safest moves: a dead end would end it unjudged
+            m = policy[k] = _pick(model, model.safest(ms), next(choices, _ZERO), False)
+        loop.step(m)
+        advance()
+    tr.end = "no loop"
+    return tr
+
+
+def replay(model: SpecModel, controller, trace: Trace, *, memory=None) -> Trace:
+    """Run the inputs of `trace` again on `controller`; the new realised `Trace`."""
+    loop = ClosedLoop(model, controller, mode="replay")
+    tr = loop.trace
+    if not trace.inputs:
+        return tr
+    index = {v.name: v for v in model.inputs}
+
+    def move(values):
+        codes = []
+        for n in model.input_names:
+            v = index[n]
+            x = values[n]
+            codes.append(v.values.index(x) if v.kind == "enum" else
+                         (bool(x) if v.kind == "bool" else int(x)))
+        return Move(dict(values), tuple(codes))
+
+    loop.reset(move(trace.inputs[0]))
+    probe = memory if memory is not None else memory_probe(controller)
+    keys = [(loop.key, probe() if probe else None)]
+    for x in trace.inputs[1:]:
+        if loop.key is None or not loop.accepts(x):
+            tr.end = "assumption" if loop.key is not None else "dead end"
+            return tr
+        loop.step(move(x))
+        keys.append((loop.key, probe() if probe else None))
+    s = trace.loop_start
+    if s is not None and s < len(keys) - 1 and keys[s] == keys[-1] and loop.key is not None:
+        loop.judge_loop(s)
+    else:
+        tr.end = "length" if loop.key is not None else "dead end"
+    return tr
