@@ -448,10 +448,10 @@ class HSRSimulation:
         if self.violation_rate and rng.random() < self.violation_rate:
             if target != src and target in corridor:
                 kinds.append(D1)
-            if present:
+            if any(not p.breaks for p in present):
                 kinds.append(D2)
         kind = rng.choice(kinds) if kinds else None
-        stays = rng.choice(present) if kind == D2 else None
+        stays = rng.choice([p for p in present if not p.breaks]) if kind == D2 else None
         for p in present:  # asked to move on: gone before the next boundary (Phi_d2)
             if p is stays:
                 p.leave, p.breaks = _INF, D2
