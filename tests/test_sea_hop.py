@@ -69,3 +69,9 @@ def test_plant_rejects_unknown_modes_and_options():
         SEAHopPlant(go_wait=0)
     p.act({"mode": "stand"})
     assert p.tick() == pytest.approx(0.1) and p.sense()["contact"] is True
+
+
+@pytest.mark.parametrize("defines, code", [([], 0), (["-D", "HOLD_GO=0"], 1)])
+def test_spec_verdicts(capsys, defines, code):
+    from specc.cli import main
+    assert main(["check", str(SPEC), *defines]) == code
