@@ -19,11 +19,12 @@ the first time a closed-loop state is seen in the loop phase the plan's next
 choice picks its move, and every later visit repeats it.  The controller is
 deterministic, so the run of the two is eventually periodic.  The loop closes
 when a state repeats; the state includes the controller's memory when the
-controller shows it (`node`, else `state`, as the generated and interpreted
-controllers do), and then the repetition is exact.  A controller that hides
-its memory is run through the loop a second time and the loop counts only if
-the same closed-loop states come back in the same order (a controller that
-counts laps invisibly can defeat this; give it a `state` property).  On a
+controller shows it (`node`, the C binding's state buffer, else `state`, as the
+generated and interpreted controllers do), and then the repetition is exact.
+A controller that hides its memory is run on, and the loop counts only once the
+same closed-loop states have come back in the same order for max(3 periods,
+CONFIRM = 32 steps) (a controller that counts laps invisibly for longer can
+defeat this; give it a `state` property or pass `memory=`).  On a
 closed loop in which every environment goal holds, every system goal must hold
 too, else the run violates `G F` of that goal for ever.
 """
@@ -38,9 +39,13 @@ from .trace import CounterexampleError, Trace
 __all__ = ["ClosedLoop", "realise", "replay", "memory_probe"]
 
 def memory_probe(controller) -> Callable[[], object] | None:
-    """How to read a controller's memory (`node`, else a frozen `state`), or None."""
+    """How to read a controller's memory, or None: `node`, the state buffer of a C
+    controller behind `codegen.cbinding`, else a frozen `state`."""
     if getattr(controller, "node", None) is not None:
         return lambda: controller.node
+    buf = getattr(controller, "state_buf", None)  # specc's ctypes binding of a C controller
+    if buf is not None and hasattr(buf, "raw"):
+        return lambda: buf.raw
     st = getattr(controller, "state", None)
     if isinstance(st, Mapping):
         return lambda: tuple(controller.state.items())
@@ -208,6 +213,7 @@ def _chunks(data: bytes):
 
 
 _ZERO = b"\0\0\0"
+CONFIRM = 32  # steps a loop of a controller with hidden memory must repeat before it counts
 
 
 def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
@@ -270,8 +276,8 @@ def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
             again, period = pending
             if k != hist[t - period]:  # not periodic after all: look for a loop afresh
                 pending, seen = None, {k: t}
-            elif t == again + period:
-                loop.judge_loop(again)
+            elif t - again >= max(3 * period, CONFIRM):
+                loop.judge_loop(t - period)
                 return tr
         elif k in seen:
             if probe is not None:  # the controller's memory is in the key: an exact loop
