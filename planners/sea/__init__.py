@@ -8,6 +8,8 @@ Modules, in the order of the thesis:
 * `task`       - horizon, limits, end-point constraints and cost (2.21, 2.23, 2.24)
 * `discretize` - exact ZOH and the author's code's input matrix (2.18-2.19)
 * `linearize`  - impedance, F' elimination, A_lin / B_lin / bias, wrench terms (2.13-2.20)
+* `lp`         - the linear subproblem built once, on HiGHS or cvxpy (2.21, 2.23)
+* `slp`        - Algorithm 1: `plan(robot, ...) -> PlanResult` (2.3)
 * `draco`, `p170` - the two shipped robots (2.4, 2.6)
 """
 from specc.planners.sea.actuator import ActuatorModel, SEAParams, continuous_model, descriptor
@@ -16,7 +18,11 @@ from specc.planners.sea.draco import DracoLeg, draco_leg
 from specc.planners.sea.errors import InfeasibleError, ModelError, PlannerError
 from specc.planners.sea.linearize import (DiscreteModel, Linearization, build_model,
                                           equilibrium, impedance, linearize)
+from specc.planners.sea.lp import LP_BACKENDS, LPSolution, make_lp
+from specc.planners.sea.p170 import TaurusArm, taurus_arm
 from specc.planners.sea.robot import ContactModel, Robot
+from specc.planners.sea.slp import (IterationRecord, PlanResult, initial_state, plan,
+                                    rigid_to_compliant, shrinking_trust_region)
 from specc.planners.sea.simulate import (ConsistencyReport, Simulation, consistency,
                                          consistency_reports, simulate)
 from specc.planners.sea.studies import (PseudoMassSweep, ZeroInputResult, pseudo_mass_sweep,
@@ -28,7 +34,10 @@ __all__ = [
     "DISCRETIZATIONS", "discretize",
     "Robot", "ContactModel", "Task",
     "DiscreteModel", "Linearization", "build_model", "impedance", "linearize", "equilibrium",
-    "DracoLeg", "draco_leg",
+    "LP_BACKENDS", "LPSolution", "make_lp",
+    "plan", "PlanResult", "IterationRecord", "initial_state", "rigid_to_compliant",
+    "shrinking_trust_region",
+    "DracoLeg", "draco_leg", "TaurusArm", "taurus_arm",
     "PlannerError", "ModelError", "InfeasibleError",
     "Simulation", "ConsistencyReport", "simulate", "consistency", "consistency_reports",
     "ZeroInputResult", "zero_input_test", "PseudoMassSweep", "pseudo_mass_sweep",
