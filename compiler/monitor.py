@@ -158,7 +158,8 @@ class SpecMonitor:
 
     # ---- state
     def reset_counters(self) -> None:
-        self.step_no = 0
+        self.step_no = 0   # the step being checked (0: the initial state)
+        self._done = 0     # transitions completed by `outputs`
         self.cur: dict | None = None   # codes of the current state (public + monitors)
         self._pending: dict | None = None  # next inputs, between `inputs` and `outputs`
         self.since = {g[0].name: 0 for side in ("env", "sys") for g in self.goals[side]}
@@ -212,8 +213,12 @@ class SpecMonitor:
                     self.since[info.name] += 1
 
     # ---- the run
-    def start(self, state: Mapping) -> list[Event]:
-        """Check the initial state (every public variable, spec values)."""
+    def start(self, state: Mapping, *, initial: bool = True) -> list[Event]:
+        """Check the initial state (every public variable, spec values).
+
+        `initial=False` restarts from a state in the middle of a run (the runtime's
+        `recover` policy): the init conditions are not checked, the current-state
+        safety constraints are, and the justice counters start again."""
         self.reset_counters()
         ev = self._range_events(self.inputs_vars, state, "env") + \
             self._range_events(self.outputs_vars, state, "sys")
@@ -224,8 +229,8 @@ class SpecMonitor:
         for name, m in self._mon.items():
             c[name] = next((v for v in (False, True) if all(f({**c, name: v}, {}) for f in m.init)),
                            False)
-        ev = self._run("env", "init", c, {}) + self._run("sys", "init", c, {}) + \
-            self._run("env", "state", c, {}) + self._run("sys", "state", c, {})
+        ev = self._run("env", "init", c, {}) + self._run("sys", "init", c, {}) if initial else []
+        ev += self._run("env", "state", c, {}) + self._run("sys", "state", c, {})
         self.cur = c
         self._goals(c, None, c)
         self.events += ev
@@ -235,7 +240,7 @@ class SpecMonitor:
         """Check the environment's next inputs against its safety assumptions."""
         if self.cur is None:
             raise RuntimeError("SpecMonitor.inputs before start")
-        self.step_no += 1
+        self.step_no = self._done + 1  # several tries of inputs at one state: one step
         ev = self._range_events(self.inputs_vars, x, "env")
         if ev:
             self._pending = None
@@ -264,6 +269,7 @@ class SpecMonitor:
         ev = self._run("sys", "safety", self.cur, n) + \
             self._run("env", "state", n, {}) + self._run("sys", "state", n, {})
         prev, self.cur, self._pending = self.cur, n, None
+        self._done += 1
         self._goals(prev, n, n)
         self.events += ev
         return ev

@@ -231,8 +231,8 @@ class Executor:
                         y = None
                     if y is not None:
                         state = {**x, **y}
-                        if mon is not None:
-                            mon.start(state)  # the monitor restarts from the resumed state
+                        if mon is not None:  # the monitor restarts from the resumed state
+                            bad += self._events(mon.start(state, initial=False))
                         self.result.recoveries += 1
                         self._record("recover", x, y, bad)
                         self.last_outputs = y
