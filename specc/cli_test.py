@@ -49,6 +49,9 @@ def _import(module: str):
             raise SpeccUsageError(f"--controller: no such file {module}")
         name = "specc_test_" + "".join(c if c.isalnum() else "_"
                                         for c in os.path.splitext(os.path.basename(module))[0])
+        here = os.path.dirname(os.path.abspath(module))  # its neighbours import, as for a script
+        if here not in sys.path:
+            sys.path.insert(0, here)
         spec = importlib.util.spec_from_file_location(name, module)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod

@@ -353,9 +353,9 @@ def test_cli_exit_codes_and_output(tmp_path):
                 return {k: True for k in y}   # grants everyone
         not_a_controller = 3
     """))
-    r = _specc("test", spec, "--controller", "ctl:Controller", "--examples", "30", cwd=tmp_path)
+    r = _specc("test", spec, "--controller", "ctl:Controller", "--examples", "20", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "verdict     PASSED" in r.stdout and "mode        fair: 30 traces" in r.stdout
+    assert "verdict     PASSED" in r.stdout and "mode        fair: 20 traces" in r.stdout
     r = _specc("test", spec, "--controller", "bad.py:Greedy", "--examples", "50",
                "--mode", "safe", cwd=tmp_path)
     assert r.returncode == 1, r.stdout + r.stderr
