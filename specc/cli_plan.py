@@ -32,7 +32,7 @@ __all__ = ["add_parser", "run", "ROBOTS"]
 # name -> (module, factory, default discretization): Draco's published numbers need
 # the author's input matrix, the P170 model is ours and uses exact ZOH (sea-slp.md 3.2)
 ROBOTS = {"draco": ("specc.planners.sea.draco", "draco_leg", "thesis-code"),
-          "p170": ("specc.planners.sea.p170", "p170_testbed", "zoh")}
+          "p170": ("specc.planners.sea.p170", "taurus_arm", "zoh")}
 DISCRETIZATIONS = ("zoh", "thesis-code")     # specc.planners.sea.DISCRETIZATIONS
 SWEEP_MASSES = (0, 20, 50, 100, 200, 300, 400, 580, 800, 1000, 1500)
 
@@ -78,17 +78,19 @@ def add_parser(sub, common_options, parser_class) -> None:
 # ---- helpers ----------------------------------------------------------------------------
 @contextlib.contextmanager
 def _stdout_to_stderr():
-    """Send what native code (the LP solver's banner) writes on fd 1 to stderr, so
-    that standard output carries only our report."""
+    """Send what the LP solver writes (its banner, natively on fd 1 or through
+    Python's sys.stdout) to stderr, so that standard output carries only our report."""
     sys.stdout.flush()
     try:
         saved = os.dup(1)
-    except OSError:           # no real fd 1 (embedded use): nothing to protect
-        yield
+    except OSError:           # no real fd 1 (embedded use): Python-level writes only
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
         return
     try:
         os.dup2(2, 1)
-        yield
+        with contextlib.redirect_stdout(sys.stderr):   # solvers that print through Python
+            yield
     finally:
         sys.stdout.flush()
         os.dup2(saved, 1)
@@ -197,7 +199,7 @@ def _sweep(robot, result, disc, quiet):
     """Fig. 2.9 along the compliant optimum (a rigid plan's states are not enough)."""
     from specc.planners.sea.slp import plan
     from specc.planners.sea.studies import pseudo_mass_sweep
-    X = result.x if not result.rigid else plan(robot, discretization=disc).x
+    X = result.x if not result.model.rigid else plan(robot, discretization=disc).x
     return pseudo_mass_sweep(robot, X, masses=SWEEP_MASSES, dt=result.task.dt,
                              discretization=disc)
 
@@ -209,9 +211,9 @@ def _figures(args, robot, result, reports, sweep, disc) -> list[str]:
     d = args.plot
     paths = [plots.plot_convergence(result, d), plots.plot_deflection_current(result, d),
              plots.plot_z_iterations(result.z_iterates, result.task.dt, d,
-                                     title=f"{robot.name} {'rigid' if result.rigid else 'compliant'}")]
-    other = plan(robot, rigid=not result.rigid, discretization=disc, backend=args.backend)
-    pair = sorted([result, other], key=lambda r: r.rigid)         # compliant first
+                                     title=f"{robot.name} {'rigid' if result.model.rigid else 'compliant'}")]
+    other = plan(robot, rigid=not result.model.rigid, discretization=disc, backend=args.backend)
+    pair = sorted([result, other], key=lambda r: r.model.rigid)         # compliant first
     sims = [r for res in pair for r in (consistency_reports(res) if res is not result
                                         else reports or consistency_reports(res))]
     paths.append(plots.plot_com_velocity(pair, sims, d))
@@ -220,7 +222,7 @@ def _figures(args, robot, result, reports, sweep, disc) -> list[str]:
 
 
 def _summary(result, reports, sweep, figures) -> dict:
-    out = {"robot": result.robot.name, "compliant": not result.rigid,
+    out = {"robot": result.robot.name, "compliant": not result.model.rigid,
            "discretization": result.discretization, "backend": result.backend,
            "v_star": result.v_star, "iterations": result.iterations,
            "converged": result.converged, "tolerance": result.task.tolerance,

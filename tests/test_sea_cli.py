@@ -87,3 +87,11 @@ def test_plot_onto_a_file(tmp_path, capsys):
     assert main(["plan", "draco", "--plot", str(f)]) == 2
     assert "not a directory" in capsys.readouterr().err
 
+
+
+def test_p170(capsys):
+    code, d = _json(capsys, ["plan", "p170", "--rigid", "--json"])
+    assert code == 0 and d["robot"] == "p170" and d["discretization"] == "zoh"
+    own, on_compliant = d["consistency"]
+    # thesis Table 2.7: the rigid plan misses its final velocity on the compliant actuator
+    assert on_compliant["velocity_error"] > own["velocity_error"]

@@ -61,7 +61,7 @@ def plot_convergence(result, directory: str) -> str:
     ax.axhline(result.task.tolerance, color="gray", lw=0.8, ls=":", label="tolerance")
     ax.set_xlabel("SLP iteration j")
     ax.set_ylabel("error")
-    kind = "rigid" if result.rigid else "compliant"
+    kind = "rigid" if result.model.rigid else "compliant"
     ax.set_title(f"{result.robot.name} {kind}, {result.discretization}: convergence")
     ax.legend()
     return _save(fig, directory, "fig2_4_convergence.png")
@@ -71,11 +71,11 @@ def plot_deflection_current(result, directory: str) -> str:
     """Fig. 2.5a-b: spring deflections (compliant plans) and the planned currents."""
     plt = _pyplot()
     act, task = result.model.actuator, result.task
-    rows = 1 if result.rigid else 2
+    rows = 1 if result.model.rigid else 2
     fig, axes = plt.subplots(rows, 1, figsize=(6.5, 3 * rows + 0.5), sharex=True, squeeze=False)
     axes = axes[:, 0]
     t = _t(task.N, task.dt)
-    if not result.rigid:
+    if not result.model.rigid:
         d = result.x @ act.S_delta.T
         for i in range(act.p):
             axes[0].plot(t, 1e3 * d[:, i], label=f"delta{i + 1}")
@@ -91,7 +91,7 @@ def plot_deflection_current(result, directory: str) -> str:
     ax.set_ylabel("current (A)")
     ax.set_xlabel("t (s)")
     ax.legend()
-    axes[0].set_title(f"{result.robot.name} {'rigid' if result.rigid else 'compliant'} plan "
+    axes[0].set_title(f"{result.robot.name} {'rigid' if result.model.rigid else 'compliant'} plan "
                       f"({result.discretization})")
     return _save(fig, directory, "fig2_5_deflection_current.png")
 
@@ -125,7 +125,7 @@ def plot_com_velocity(results, reports, directory: str) -> str:
         task, robot = res.task, res.robot
         q = robot.actuator_to_joint(res.z)
         v, label = velocity_trace(robot, task, q, res.zdot)
-        kind = "rigid" if res.rigid else "compliant"
+        kind = "rigid" if res.model.rigid else "compliant"
         ax.plot(_t(task.N, task.dt), v, lw=1.6, label=f"{kind} plan (V* = {res.v_star:.3f})")
     for rep in reports:
         sim = rep.sim

@@ -310,12 +310,12 @@ def consistency(result, *, model: str | None = None, **options) -> ConsistencyRe
     from specc.planners.sea.slp import initial_state
 
     robot, task = result.robot, result.task
-    plan_kind = "rigid" if result.rigid else "compliant"
+    plan_kind = "rigid" if result.model.rigid else "compliant"
     model = plan_kind if model is None else model
     if model not in ("compliant", "rigid"):
         raise ModelError(f"unknown actuator model {model!r}; use compliant or rigid")
     rigid = model == "rigid"
-    if rigid == result.rigid:
+    if rigid == result.model.rigid:
         x0 = result.x_init
     else:
         x0, _ = initial_state(robot, task, rigid=rigid, discretization=result.discretization)
@@ -344,6 +344,6 @@ def consistency(result, *, model: str | None = None, **options) -> ConsistencyRe
 def consistency_reports(result, **options) -> list[ConsistencyReport]:
     """The plan on its own model; a rigid plan also on the compliant actuator."""
     out = [consistency(result, **options)]
-    if result.rigid:
+    if result.model.rigid:
         out.append(consistency(result, model="compliant", **options))
     return out
