@@ -117,8 +117,9 @@ def plot_hsr(run, path: str, *, title: str | None = None) -> str:
     pct = ax_bl.secondary_yaxis("right", functions=(lambda u: 100.0 * u / bl_max,
                                                     lambda p: p * bl_max / 100.0))
     pct.set_ylabel("backlog (%)")
-    for t, _name in s["monitor"]:
-        ax_bl.axvline(t / 60.0, color="tab:red", ls=":", lw=0.8)
+    for i, (t, _name) in enumerate(s["monitor"]):
+        ax_bl.axvline(t / 60.0, color="tab:red", ls=":", lw=0.8,
+                      label="monitor: assumption violated" if i == 0 else None)
     ax_bl.legend(loc="upper left", bbox_to_anchor=(1.07, 1.0), fontsize=7)
     xs = [t / 60.0 for t, _ in s["position"]]
     ax_rs.plot(xs, [p for _, p in s["position"]], color="tab:gray", lw=1.4, label="robot RS")
