@@ -178,9 +178,23 @@ class Executor:
         self.result.status, self.result.reason = "stopped", reason
         self._record("stop", inputs, None, events)
 
+    def _check_schema(self, x: Mapping) -> None:
+        """The plant must give every input the controller reads (a plant for another
+        spec is a configuration error, not an assumption violation)."""
+        schema = getattr(self.controller, "schema", None)
+        if not isinstance(schema, Mapping) or "inputs" not in schema:
+            return
+        want = [e["name"] for e in schema["inputs"]]
+        missing = [n for n in want if n not in x]
+        if missing:
+            raise RuntimeConfigError(
+                f"the plant does not give the input(s) {', '.join(missing)} the spec declares "
+                f"(it gives {', '.join(sorted(x)) or 'nothing'}): is it the plant for this spec?")
+
     def _run(self, steps: int | None, until: float | None) -> None:
         ctl, mon = self.controller, self.monitor
         x = self.plant.sense()
+        self._check_schema(x)
         y = None
         try:
             y = ctl.reset(x)

@@ -182,10 +182,17 @@ def run_command(args) -> int:
         raise SpeccUsageError("--steps must be positive")
     if not 0.0 <= args.obstacle_rate <= 1.0:
         raise SpeccUsageError("--obstacle-rate must be in 0..1")
-    bundle, text = _bundle(args, args.file, defines, args.init)
+    from specc.controllers import UnrealizableError
+    try:
+        bundle, text = _bundle(args, args.file, defines, args.init)
+    except UnrealizableError as e:
+        print(f"specc: {e.message}; nothing to run", file=sys.stderr)
+        return 1
     for w in bundle.game.warnings:
         print(w.render(text), file=sys.stderr)
-    plant, plant_options = _make_plant(args, bundle)
+    from specc.cli_plan import _stdout_to_stderr  # what a plant's solver prints stays off stdout
+    with _stdout_to_stderr():
+        plant, plant_options = _make_plant(args, bundle)
     controller = bundle.controller(args.controller_form)
     monitor = bundle.monitor()
     minutes = args.minutes if args.minutes is not None else (
@@ -208,7 +215,8 @@ def run_command(args) -> int:
         progress = _Progress(until, steps) if sys.stderr.isatty() and not args.json else None
         ex = Executor(controller, plant, monitor=monitor, policy=args.policy, trace=trace,
                       on_step=progress.update if progress else None)
-        result = ex.run(steps=steps, until=until)
+        with _stdout_to_stderr():
+            result = ex.run(steps=steps, until=until)
         if progress:
             progress.done()
     finally:

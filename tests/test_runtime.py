@@ -407,3 +407,22 @@ def test_trace_writer_header():
     w.write({"step": 0, "action": "reset", "inputs": {}})
     header, recs = read_trace(buf.getvalue().splitlines())
     assert header["spec"] == "s.gr1" and recs == [{"step": 0, "action": "reset", "inputs": {}}]
+
+
+def test_cli_run_exit_codes(capsys):
+    # a plant for another spec is a configuration error, not an assumption violation
+    assert main(["run", ARBITER, "--plant", "hsr-sim"]) == 2
+    assert "does not give the input(s) r[1]" in capsys.readouterr().err
+    # an unrealizable spec has no controller to run
+    assert main(["run", HSR, "-D", "BL_INIT_LO=8", "-D", "BL_INIT_HI=8", "--plant",
+                 "hsr-sim"]) == 1
+    assert "unrealizable" in capsys.readouterr().err
+    assert main(["run", HSR, "--plant", "hsr-sim", "--breaks", "40%"]) == 2
+    assert "expected P%:DURATION" in capsys.readouterr().err
+    # a guarantee broken by a run: exit 1 (policy stop after a broken assumption too)
+    assert main(["run", HSR, "--plant", "hsr-sim", "--obstacle-rate", "0.3", "--policy",
+                 "stop", "--minutes", "10", "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "stopped" and out["assumption_violations"]
+    assert {"steps", "deliveries", "dropoffs", "dropoff_retries", "backlog_min",
+            "backlog_max", "assumption_violations", "guarantee_violations"} <= set(out)
