@@ -16,21 +16,35 @@ sparsity pattern, the bounds on columns and the cost never do.
 
 Backends (one interface, `LPBackend`; the tests run the same cases on each):
 
-* ``"highs"``  - HiGHS through highspy: the sparse LP is assembled once; each
-  iteration writes the changed coefficients with `changeCoeff` and the changed
-  right-hand sides with `changeRowsBounds`, and HiGHS re-solves from the
-  previous optimal basis (warm start).
-* ``"highs-pass"`` - the same, but the whole CSC matrix is passed again with
-  `passModel` and the previous basis is restored with `setBasis`.
+* ``"highs"`` (default) - HiGHS through highspy: the sparse LP is assembled
+  once with a fixed CSC pattern; each iteration writes the changed values into
+  that array with one numpy assignment, passes the model again (`passModel`)
+  and restores the previous optimal basis (`setBasis`), so the dual simplex
+  warm-starts; presolve is off (it only costs time from a warm basis).
+* ``"highs-coeff"`` - the same LP, but only the ~7 700 changed coefficients are
+  written with `changeCoeff` (one Python call each) and the right-hand sides with
+  `changeRowsBounds`; HiGHS keeps its basis itself.
 * ``"cvxpy"`` - one cvxpy problem written with Parameters (DPP, asserted),
-  solved with HiGHS.
+  solved with HiGHS (cvxpy gives HiGHS no starting basis).
 * ``"cvxpy-rebuild"`` - a fresh cvxpy problem every iteration, as a user would
   first write it: the baseline of `bench/sea.py`.
 
-Choice, by measurement (`python bench/sea.py`, this 2-core machine, compliant
-Draco, thesis-code, 19 iterations; per-iteration LP update + solve, median):
-see `docs/sea.md` for the table.  `"highs"` (changeCoeff, warm start) is the
-default: MEASURED_CHOICE below records the numbers that decided it.
+Choice, by measurement (`python bench/sea.py`, 2 cores shared with other jobs,
+load average about 4; compliant Draco, thesis-code; mean per iteration):
+
+    backend         iter  total s  update ms  solve ms
+    highs             19    1.33      0.42      62.8
+    highs-coeff       19    1.69     24.8       58.2
+    cvxpy (DPP)       15    9.13     36.4      545.7
+    cvxpy-rebuild     19   43.0     187.3     2066.8
+
+Passing the whole matrix costs 0.4 ms against 25 ms for 7 700 `changeCoeff`
+calls; the warm start is what matters most (a cold HiGHS solve of this LP
+takes 2 400-3 000 simplex iterations, 0.3-0.7 s; with the previous basis the
+later iterations take 3-30 ms), and cvxpy cannot pass a basis to HiGHS, which
+is why its DPP problem, though canonicalised once, stays 7x slower.  Without
+presolve the warm-started solves are faster still (19 solves: 0.60 s against
+0.75-0.86 s on a quieter machine).
 """
 from __future__ import annotations
 
