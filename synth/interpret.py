@@ -52,7 +52,7 @@ import networkx as nx
 from specc.compiler import Game, Variable
 from specc.lang.errors import SpeccError
 
-from .strategy import MEMORY, SymbolicStrategy
+from .strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["InterpretedController", "ControllerError", "InputError", "AssumptionViolation",
            "NotResetError", "controller_schema", "machine_schema", "public_inputs",
@@ -238,6 +238,7 @@ class InterpretedController:
         self._inputs = [e["name"] for e in self.schema["inputs"]]
         self._outputs = [e["name"] for e in self.schema["outputs"]]
         self._state: dict | None = None  # full state: every variable, and the goal
+        self._reach = None  # the closed loop's reachable states (resume), built on first use
         self._node: int | None = None  # graph mode
         if self._mode == "graph":
             self._minimized = bool(source.graph.get("minimized"))
@@ -324,23 +325,49 @@ class InterpretedController:
 
         The runtime's `recover` policy (docs/runtime.md): after the environment
         broke an assumption, the controller's state no longer matches the world.
-        Among the states the strategy can continue from (those with a move) with
-        these inputs, take one that agrees with `outputs` (the last outputs, i.e.
-        where the robot physically is) on as many output variables as possible,
-        in spec order, then keeps the current memory and monitor values when it
-        can; ties go to the least state in the order of `reset`.  No such state:
-        `AssumptionViolation`, and nothing changes.  Symbolic strategies only
-        (an explicit machine does not know the states it did not enumerate)."""
+        The candidates are the states with these inputs that the strategy can
+        continue from (it has a move there) and that the environment can move
+        from (not a dead end).  Among them, in this order of preference:
+
+        1. a state the system could have stepped to from the current state under
+           its safety guarantees (the robot's position follows its announced
+           move; only the environment broke the rules);
+        2. a state the closed loop reaches in normal operation (from its
+           initial states, the environment keeping its assumptions): there the
+           strategy's moves are the ones the synthesized controller was seen to
+           make, while far from it a winning strategy may win by leaving the
+           environment without a legal move;
+        3. agreeing with `outputs` (the last outputs) on as many output
+           variables as possible, in spec order;
+        4. keeping the current goal counter and monitor values;
+
+        ties go to the least state in the order of `reset`.  No candidate:
+        `AssumptionViolation`, and nothing changes.  Symbolic strategies only (an
+        explicit machine does not know the states it did not enumerate)."""
         if self._mode != "bdd":
             raise ControllerError("resume needs the symbolic strategy (InterpretedController"
                                   "(strategy)); an explicit machine knows only its own states")
         x = check_inputs(self.schema["inputs"], inputs)
         s, g = self._strategy, self._game
         b = g.bdd
-        primed = hidden_bits(g)[1] + g.xp + g.yp + s.mem_next_bits
-        u = b.bdd.let(self._bits_of(x), b.exist(primed, s.relation))
+        hidden_next = hidden_bits(g)[1]
+        primed = hidden_next + g.xp + g.yp + s.mem_next_bits
+        alive = b.exist(g.xp, g.rho_env)  # the environment has a legal move from here
+        u = b.bdd.let(self._bits_of(x), b.exist(primed, s.relation) & alive)
         if u == b.false:
             raise AssumptionViolation(f"no winning state with the inputs {_show(x)}", x)
+        if self._state is not None:  # 1. a successor of the current state under rho_sys
+            here = {k: v for k, v in self._bits_of(self._state).items()}
+            moved = b.bdd.let({**here, **self._bits_of(x, primed=True)}, g.rho_sys)
+            mapping = {bit: bit[:-1] for bit in g.yp + hidden_next}
+            moved = b.rename(b.exist(g.xp, moved), mapping)
+            if (u & moved) != b.false:
+                u &= moved
+        if self._reach is None:
+            self._reach = reachable(s)
+        reach = b.bdd.let(self._bits_of(x), self._reach)
+        if (u & reach) != b.false:  # 2. the states of normal operation
+            u &= reach
         prefer: list[tuple[str, object]] = list((outputs or {}).items())
         if self._state is not None:
             prefer += [(k, v) for k, v in self._state.items()

@@ -36,7 +36,7 @@ from specc.compiler import Game, Variable
 from .gr1 import Solution, solve
 from .initial import canonical_semantics
 
-__all__ = ["SymbolicStrategy", "extract", "explicit", "MEMORY"]
+__all__ = ["SymbolicStrategy", "extract", "explicit", "reachable", "MEMORY"]
 
 MEMORY = "__goal"
 
@@ -62,6 +62,22 @@ class SymbolicStrategy:
     def successors(self, state_bits: dict[str, bool]):
         """The BDD over (x', y', mem') of the moves from a (state, memory) assignment."""
         return self.game.bdd.bdd.let(state_bits, self.relation)
+
+
+def reachable(strategy: SymbolicStrategy):
+    """The BDD over (x, y, memory) of the closed loop's reachable states."""
+    g = strategy.game
+    b = g.bdd
+    cur = g.x + g.y + strategy.mem_bits
+    nxt = g.xp + g.yp + strategy.mem_next_bits
+    back = dict(zip(nxt, cur))
+    reach = strategy.init
+    frontier = reach
+    while frontier != b.false:
+        img = b.rename(b.and_exists(frontier, strategy.relation, cur), back)
+        frontier = img & ~reach
+        reach |= img
+    return reach
 
 
 def _mem_value(game: Game, mem: Variable, j: int, primed: bool):

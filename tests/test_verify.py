@@ -504,7 +504,7 @@ def test_mutants_of_random_specs():
     """Faults in the strategies of random specs, machines and relations."""
     tally: dict = {}
 
-    @settings(max_examples=200, **SETTINGS)
+    @settings(max_examples=300, **SETTINGS)
     @given(specgen.specs(), st.sampled_from(SEMANTICS), st.booleans(),
            st.sampled_from(MACHINE_FAULTS), st.sampled_from(RELATION_FAULTS),
            st.integers(0, 2**32 - 1))

@@ -34,7 +34,7 @@ import networkx as nx
 
 from specc.compiler.symbols import Variable
 from specc.synth.interpret import controller_schema, hidden_bits, public_inputs
-from specc.synth.strategy import MEMORY, SymbolicStrategy
+from specc.synth.strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",
            "symbolic_program", "reachable", "count_reachable", "public_outputs",
@@ -238,22 +238,6 @@ class SymbolicProgram:
             neg ^= edge & 1
             n = edge >> 1
         return not neg
-
-
-def reachable(strategy: SymbolicStrategy):
-    """The BDD over (x, y, memory) of the closed loop's reachable states."""
-    g = strategy.game
-    b = g.bdd
-    cur = g.x + g.y + strategy.mem_bits
-    nxt = g.xp + g.yp + strategy.mem_next_bits
-    back = dict(zip(nxt, cur))
-    reach = strategy.init
-    frontier = reach
-    while frontier != b.false:
-        img = b.rename(b.and_exists(frontier, strategy.relation, cur), back)
-        frontier = img & ~reach
-        reach |= img
-    return reach
 
 
 def count_reachable(strategy: SymbolicStrategy, reach=None) -> int:
