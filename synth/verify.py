@@ -782,12 +782,18 @@ def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
     choices = [dict(zip([v.name for v in hidden], vals))
                for vals in itertools.product(*[v.domain() for v in hidden])]
 
+    encoded: dict = {}  # (variable, value, primed) -> its bits: encode each value once
+
     def bits(values: dict, primed: bool = False) -> dict:
         out = {}
         for v in game.variables:
             if v.name in values:
-                for k, on in v.encode(values[v.name]).items():
-                    out[k + "'" if primed else k] = on
+                key = (v.name, values[v.name], primed)
+                e = encoded.get(key)
+                if e is None:
+                    e = encoded[key] = {k + "'" if primed else k: on
+                                        for k, on in v.encode(values[v.name]).items()}
+                out.update(e)
         return out
 
     def determined(f, fixed: dict, what: str) -> dict:
@@ -823,11 +829,12 @@ def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
     while queue:
         k = queue.popleft()
         n, here = out.nodes[k]["node"], out.nodes[k]["state"]
-        cur = bits(here)
+        cur = bits(here) if hidden else {}
         for v in machine.successors(n):
             for a in machine.edges[n, v].get("inputs", ()):
                 shown = {**a, **machine.nodes[v]["state"]}
-                h = determined(defs, {**cur, **bits(shown, True)}, "next")
+                # nothing hidden (no monitors): nothing to recompute
+                h = determined(defs, {**cur, **bits(shown, True)}, "next") if hidden else {}
                 values = {w.name: {**shown, **h}.get(w.name) for w in game.variables}
                 out.add_edge(k, node(v, values, False))
     return out
