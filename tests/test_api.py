@@ -6,8 +6,8 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.synth", "specc.testing",
-            "specc.runtime", "specc.planners"]
+PACKAGES = ["specc", "specc.lang", "specc.compiler", "specc.compiler.codegen", "specc.synth",
+            "specc.testing", "specc.runtime", "specc.planners", "specc.planners.sea"]
 FOLDERS = {"lang": "specc.lang", "compiler": "specc.compiler", "synth": "specc.synth",
            "testing": "specc.testing", "runtime": "specc.runtime", "planners": "specc.planners"}
 # code generation lives in compiler/codegen/ but is the stage after synth (docs/design.md)
