@@ -239,12 +239,15 @@ class SpecModel:
         scored.sort(key=lambda t: (t[0], t[1]))
         best = scored[0][0]
         ranked = [m for _s, _i, m in scored]
-        self._safest[id(ranked)] = ranked[:sum(1 for s, _i, _m in scored if s == best)]
+        # keyed by the list's id, with the list itself kept (an id is reused once its
+        # object is freed, and the naive benchmark frees every list)
+        self._safest[id(ranked)] = (ranked, ranked[:sum(1 for s, _i, _m in scored if s == best)])
         return ranked
 
     def safest(self, moves: list[Move]) -> list[Move]:
         """The leading moves of a `moves` list that share its best rank."""
-        return self._safest.get(id(moves), moves)
+        got = self._safest.get(id(moves))
+        return got[1] if got is not None and got[0] is moves else moves
 
     def _next_assignment(self, m: Move) -> dict:
         return {bit + "'": on for v in self.inputs for bit, on in v.encode(m.values[v.name]).items()}
