@@ -426,3 +426,18 @@ def test_cli_run_exit_codes(capsys):
     assert out["status"] == "stopped" and out["assumption_violations"]
     assert {"steps", "deliveries", "dropoffs", "dropoff_retries", "backlog_min",
             "backlog_max", "assumption_violations", "guarantee_violations"} <= set(out)
+
+
+def test_every_form_gives_the_same_hsr_shift(hsr):
+    """The simulated work cell (obstacles, a break) with each controller form: the
+    same plant seed gives the same trace, event for event."""
+    from specc.runtime.hsr_sim import make_hsr_plant, parse_breaks
+    traces = {}
+    for form in FORMS:
+        plant = make_hsr_plant(hsr.game.spec.consts, seed=3, breaks=parse_breaks("40%:180"))
+        res = run(hsr.controller(form), plant, monitor=hsr.monitor(), policy="hold",
+                  until=15 * 60)
+        assert res.status == "completed" and res.guarantee_violations == []
+        traces[form] = _strip(res.records)
+    assert traces["interpreted"] == traces["python"] == traces["c"]
+    assert len(traces["c"]) > 40
