@@ -87,7 +87,9 @@ def gr1x_rows(families) -> list[dict]:
 
 
 def run(row: dict, init: str, timeout: float) -> dict:
-    cmd = [sys.executable, "-m", "specc", "check", str(row["path"]), "--json", "--init", init]
+    # like for like with Slugs, which decides realizability only: no deadlock check
+    cmd = [sys.executable, "-m", "specc", "check", str(row["path"]), "--json", "--init", init,
+           "--no-deadlock-check"]
     if row["fmt"]:
         cmd += ["--from", row["fmt"]]
     t0 = time.perf_counter()

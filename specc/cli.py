@@ -1,7 +1,7 @@
 """The `specc` command line.
 
     specc check FILE [--from gr1|structuredslugs|slugsin] [-D NAME=VALUE ...] [--init SEMANTICS]
-                [--backend cudd|autoref] [--json]
+                [--backend cudd|autoref] [--json] [--no-deadlock-check]
     specc synth FILE --emit python|c|json|dot|svg|png [-o OUT] [--form explicit|symbolic|auto]
                 [--seed N] [--no-minimize] [--prefix NAME] [--from ...] [-D ...] [--init ...]
                 [--backend ...]
@@ -28,7 +28,7 @@ from specc import __version__
 from specc.compiler import compile_spec
 from specc.lang import SpeccError, SpeccUsageError
 from specc.lang.slugs import FORMATS, format_for, parse_as
-from specc.synth import ALIASES, SEMANTICS, canonical_semantics, solve, vacuity
+from specc.synth import ALIASES, SEMANTICS, canonical_semantics, deadlock, solve, vacuity
 from specc.synth.verify import VerificationError as _VerificationError
 
 __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
@@ -70,6 +70,9 @@ def _build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="decide whether a controller exists (realizability)")
     _common_options(c)
     c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.add_argument("--no-deadlock-check", dest="deadlock_check", action="store_false",
+                   help="skip the second fixpoint that asks whether the system wins only by "
+                   "leaving the environment without a legal move")
     c._parser_class = _Parser
     s = sub.add_parser("synth", help="build, verify and emit a controller (python, c, json, dot)")
     _common_options(s)
@@ -179,7 +182,16 @@ def _check(args) -> int:
     vac = vacuity.check(game, sol)  # initial states where the environment cannot move
     if vac is not None:
         print(vac.diagnostic().render(text), file=sys.stderr)
-    warnings = list(game.warnings) + ([vac.diagnostic()] if vac is not None else [])
+    t4 = time.perf_counter()
+    # the system may win by leaving the environment stuck: say so (one more fixpoint)
+    dead = None
+    if args.deadlock_check and (vac is None or not vac.only_reason):
+        dead = deadlock.check(game, sol)
+        timings["deadlock check"] = time.perf_counter() - t4
+    if dead is not None:
+        print(dead.diagnostic().render(text), file=sys.stderr)
+    warnings = list(game.warnings) + ([vac.diagnostic()] if vac is not None else []) + \
+        ([dead.diagnostic()] if dead is not None else [])
     shape = game.shape()
     if args.json:
         out = {
@@ -191,6 +203,7 @@ def _check(args) -> int:
             "warnings": [{"message": w.message, "line": w.loc.line if w.loc else None,
                           "column": w.loc.column if w.loc else None} for w in warnings],
             "witness": sol.witness, "version": __version__,
+            "env_deadlock_needed": (dead is not None) if "deadlock check" in timings else None,
             "vacuous": None if vac is None else {
                 "initial_states": vac.count, "example": vac.state,
                 "blocking": [n for n, _loc in vac.blocking], "only_reason": vac.only_reason},
@@ -214,9 +227,14 @@ def _check(args) -> int:
         if not sol.realizable and sol.witness:
             shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
             print(f"witness   no winning initial output for the initial inputs {shown}")
+        if dead is not None:
+            print("deadlock  the system wins only by leaving the environment without a legal "
+                  "move in some plays (see the warning)")
         print(f"time      {t3 - t0:.3f} s (parse {timings['parse']:.3f}, compile "
               f"{timings['compile']:.3f}, fixpoint {timings['fixpoint']:.3f}; "
-              f"{sol.z_rounds} rounds of Z)")
+              f"{sol.z_rounds} rounds of Z)"
+              + (f"; deadlock check {timings['deadlock check']:.3f} s"
+                 if "deadlock check" in timings else ""))
     return EXIT_REALIZABLE if sol.realizable else EXIT_UNREALIZABLE
 
 

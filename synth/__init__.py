@@ -6,10 +6,11 @@ winning region and the iterates; `strategy.extract` turns them into a
 deterministic symbolic Mealy machine and `strategy.explicit` enumerates it;
 `minimize` merges equivalent states; `verify` checks a strategy against the
 spec independently of the fixpoint; `interpret` runs one step by step;
-`vacuity` explains specs realizable only because the environment cannot move.
+`vacuity` explains specs realizable only because the environment cannot move;
+`deadlock` tells specs the system wins only by leaving the environment stuck.
 Imports only `specc.compiler` (its `Game`) and `specc.lang`.
 """
-from . import interpret, minimize, vacuity, verify
+from . import deadlock, interpret, minimize, vacuity, verify
 from .gr1 import Iterates, Solution, cpre, solve
 from .initial import ALIASES, SEMANTICS, canonical_semantics, check_initial
 from .interpret import InterpretedController
@@ -17,6 +18,6 @@ from .strategy import SymbolicStrategy, explicit, extract
 from .verify import VerificationError
 
 __all__ = ["solve", "cpre", "Solution", "Iterates", "SEMANTICS", "ALIASES",
-           "canonical_semantics", "check_initial", "vacuity", "extract", "explicit",
+           "canonical_semantics", "check_initial", "vacuity", "deadlock", "extract", "explicit",
            "SymbolicStrategy", "minimize", "verify", "interpret", "InterpretedController",
            "VerificationError"]

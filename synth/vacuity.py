@@ -17,10 +17,15 @@ dead, one of them, the environment safety constraints that block it (a
 minimal set: each alone if one suffices, else a subset none of whose members
 can be dropped), and whether the verdict depends on them: the initial
 condition of the chosen reading is checked once more with the dead states
-counted as lost for the system (`W & !dead`).
+counted as lost for the system (`W & !dead`), and without the initial inputs
+that no initial output allowed by theta_s keeps out of `dead` (there the
+environment's own initial condition breaks its assumptions, whatever the
+system does; if every initial input is such, the environment cannot start at
+all and the verdict depends on it).
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from specc.compiler import Game
@@ -43,6 +48,7 @@ class Vacuity:
     semantics: str
     witness: dict | None = None  # for only_reason: what fails when they are counted as lost
     extra: dict = field(default_factory=dict)
+    env_fault: bool = False  # every such state comes from initial inputs no output saves
 
     def message(self) -> str:
         shown = ", ".join(f"{k}={_val(v)}" for k, v in self.state.items()) or "(no variables)"
@@ -58,6 +64,11 @@ class Vacuity:
         if self.only_reason:
             msg += (f"; the spec is realizable only because of this (under --init "
                     f"{self.semantics}, counting those states as lost makes it unrealizable)")
+        elif self.env_fault:
+            msg += ("; no initial output the guarantees allow gives these initial inputs a "
+                    "legal move, so the environment's initial condition admits inputs its own "
+                    "assumptions rule out at once; the verdict does not depend on them (the "
+                    "system wins from every other initial input)")
         else:
             msg += "; the verdict does not depend on it (other initial states win)"
         return msg
@@ -122,7 +133,19 @@ def check(game: Game, solution: Solution) -> Vacuity | None:
     bits = game.x + game.y
     count = b.count(bad, bits)
     sem = solution.init_semantics
-    holds, witness = check_initial(game, solution.winning & ~dead, sem)
+    # initial inputs that no initial output the guarantees allow can save: the
+    # environment's own initial condition contradicts its assumptions there, which
+    # is its breach, whatever the system does; the verdict is judged without them
+    # (unless they are all there is: then the environment cannot start at all)
+    saved = b.exist(game.y, game.sys_init & game.dom & ~dead)
+    self_blocked = b.exist(game.y, initial) & ~saved
+    env_fault = (bad & ~self_blocked) == b.false
+    rest = game.env_init & ~self_blocked
+    if b.exist(game.x, rest & game.env_dom) == b.false:
+        holds, witness = False, None
+    else:
+        holds, witness = check_initial(dataclasses.replace(game, env_init=rest),
+                                       solution.winning & ~dead, sem)
     pick = bad
     if not holds and witness:  # show a dead state the verdict depends on
         pick = bad & game.encode(witness)
@@ -143,4 +166,4 @@ def check(game: Game, solution: Solution) -> Vacuity | None:
     if shown:
         state = {k: x for k, x in state.items() if k in shown}
     return Vacuity(count, state, [n for n, _u in blocking], not holds, sem,
-                   witness if not holds else None)
+                   witness if not holds else None, env_fault=env_fault)

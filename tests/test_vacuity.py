@@ -109,13 +109,31 @@ def test_thesis_at_workload_zero_is_vacuous_and_says_why(tmp_path, capsys):
 
 
 @needs_corpus
-def test_thesis_as_given_is_partly_vacuous_under_slugs_reading():
+def test_thesis_as_given_has_initial_inputs_its_own_assumptions_rule_out():
     # ENV_TRANS line 92 (`r_state = 1 || ... -> complete_dropoff_tries = 0 & ...`) is
     # unprimed, ENV_INIT leaves the tries free and SYS_INIT fixes r_state = 1: for the
-    # initial inputs with tries != 0 the environment has already lost
+    # initial inputs with tries != 0 the environment has already lost, whatever the
+    # system does.  That is the environment's own doing: the verdict does not depend
+    # on it (from every other initial input the system wins)
     ok, v = _vac(parse_as("structuredslugs", THESIS.read_text(encoding="utf-8"), str(THESIS)))
-    assert ok and v.only_reason and [n for n, _l in v.blocking] == ["assume at line 92"]
+    assert ok and not v.only_reason and v.env_fault
+    assert [n for n, _l in v.blocking] == ["assume at line 92"]
     assert v.state["complete_dropoff_tries"] != 0
+    assert "admits inputs its own assumptions rule out" in v.message()
+
+
+def test_examples_hsr_is_not_vacuous(capsys):
+    assert main(["check", str(ROOT / "examples" / "hsr_delivery.gr1")]) == 0
+    out = capsys.readouterr()
+    assert "verdict   REALIZABLE\n" in out.out
+    assert "the verdict does not depend on them" in out.err
+
+
+def test_system_choosing_a_dead_initial_state_is_not_the_environment_s_fault():
+    # CHOICE under forall-forall: y = true (dead) is one of the initial states that
+    # must win; the environment's input x does not cause it
+    ok, v = _vac(parse(CHOICE, "choice.gr1"), "forall-forall")
+    assert ok and v.only_reason and not v.env_fault
 
 
 def _doc_block(tag: str) -> list[str]:

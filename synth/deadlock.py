@@ -1,0 +1,78 @@
+"""Does the system win only by leaving the environment without a legal move?
+
+In a GR(1) game a play in which the environment breaks a safety assumption is
+won by the system (docs/semantics.md).  When the environment's safety reads the
+system's outputs (`always arriving -> tries' = 1` next to `always S -> tries' =
+0`), the system can answer so that *no* next input satisfies the assumptions:
+the environment is then "in breach" and the system wins without ever meeting
+its goals.  A controller synthesized from such a spec may use that move, and on
+a robot it is useless: the world does not stop.  Maoz and Ringert call a spec
+in which the system cannot force the environment to violate its assumptions
+*well-separated* ("On well-separation of GR(1) specifications", FSE 2016);
+this module checks the part of it that concerns safety, one step ahead:
+
+    live   = (exists x''. rho_e(x', y', x''))      the environment can move on
+    keep   = live | !(exists y'. rho_s & live)      keep it able to, where any answer can
+    G'     = G with rho_s & keep                    the system may not deadlock it
+
+`check(game, solution)` solves G' under the same initial-condition reading.
+If G is realizable and G' is not, the system wins only by deadlocking the
+environment in some plays: `Deadlock` says so, with the initial inputs from
+which G' is lost.  A deadlock the environment walks into on its own (every
+answer leaves it without a move) is not the system's doing, and allowed in G'.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from specc.compiler import Game
+from specc.lang.errors import Diagnostic
+
+from .gr1 import Solution, solve
+
+__all__ = ["Deadlock", "check", "keep_alive"]
+
+
+@dataclass
+class Deadlock:
+    """The spec is realizable only if the system may leave the environment stuck."""
+
+    semantics: str
+    witness: dict | None  # initial inputs from which the system loses when it may not
+
+    def message(self) -> str:
+        where = ""
+        if self.witness:
+            shown = ", ".join(f"{k}={str(v).lower() if isinstance(v, bool) else v}"
+                              for k, v in self.witness.items())
+            where = f" (from the initial inputs {shown})"
+        return ("the system wins only by leaving the environment without a legal move in "
+                "some plays: if its answers must keep the assumptions satisfiable, the spec "
+                f"is unrealizable under --init {self.semantics}{where}; a synthesized "
+                "controller may take such a move (the game counts it as the environment's "
+                "breach), so the assumptions that read the system's outputs deserve a look "
+                "(docs/semantics.md, 'Safety violations by the environment')")
+
+    def diagnostic(self) -> Diagnostic:
+        return Diagnostic(self.message(), None, "warning")
+
+
+def keep_alive(game: Game):
+    """The constraint `keep` of the module docstring (over current and next values)."""
+    b = game.bdd
+    live = game.prime(b.exist(game.xp, game.rho_env))
+    some = b.exist(game.yp, game.rho_sys & live)
+    return live | ~some
+
+
+def check(game: Game, solution: Solution) -> Deadlock | None:
+    """A `Deadlock` when `solution` is realizable and the keep-alive game is not."""
+    if not solution.realizable:
+        return None
+    strict = dataclasses.replace(game, sys_safety=list(game.sys_safety) + [keep_alive(game)],
+                                 warnings=[], timings={})
+    sol = solve(strict, init=solution.init_semantics, early_stop=True)
+    if sol.realizable:
+        return None
+    return Deadlock(solution.init_semantics, sol.witness)
