@@ -38,6 +38,7 @@ the pattern (`G (a -> p | q)` of an until) are then checked like any other.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
@@ -59,6 +60,7 @@ class PropertyInfo:
     line: int = 0
     column: int = 0
     text: str = ""  # the source line, stripped
+    state_only: bool = False  # a safety constraint on current values only (judged on states)
 
     @property
     def kind(self) -> str:
@@ -144,9 +146,11 @@ class SpecMonitor:
                 self.goals[c.side].append((info(c), fn, any(nx for _n, nx in reads)))
                 continue
             part = c.part
+            what = info(c)
             if part == "safety" and not any(nx for _n, nx in reads):
                 part = "state"  # reads the current state only: judged on every state
-            self._checks.setdefault((c.side, part), []).append(_Check(info(c), fn))
+                what = dataclasses.replace(what, state_only=True)
+            self._checks.setdefault((c.side, part), []).append(_Check(what, fn))
         # the properties as a user names them, for reports: each name once, in order
         self.properties: list[PropertyInfo] = []
         seen = set()

@@ -1,7 +1,8 @@
 """`specc test SPEC --controller MODULE:NAME`: hypothesis trace tests from the command line.
 
     specc test SPEC --controller MODULE:NAME [--examples K] [--length L]
-               [--mode safe|fair|adversarial|all] [--seed S] [--from ...] [-D ...] [--init ...]
+               [--mode safe|fair|adversarial|all] [--explore N] [--seed S] [--from ...] [-D ...]
+               [--init ...]
 
 MODULE is a module name (importable from the current directory) or a path to a
 `.py` file; NAME a class or a factory called with no arguments for each trace,
@@ -37,6 +38,9 @@ def add_parser(sub, common_options, parser_class) -> None:
     p.add_argument("--mode", default="all", choices=MODES + ("all",),
                    help="which traces: safe, fair (lassos; liveness), adversarial, or all "
                    "(default)")
+    p.add_argument("--explore", type=int, default=0, metavar="N",
+                   help="after the traces, walk the closed loop breadth first: every legal "
+                   "input in every reachable state, at most N transitions (default 0: off)")
     p.add_argument("--seed", type=int, default=0, metavar="S",
                    help="hypothesis' seed (default 0): the same seed, the same traces")
     p._parser_class = parser_class
@@ -110,6 +114,8 @@ def run(args) -> int:
 
     if args.examples < 1:
         raise SpeccUsageError(f"--examples must be at least 1, not {args.examples}")
+    if args.explore < 0:
+        raise SpeccUsageError(f"--explore must be at least 0, not {args.explore}")
     if args.length < 0:
         raise SpeccUsageError(f"--length must be at least 0, not {args.length}")
     make = load_controller(args.controller)
@@ -153,6 +159,23 @@ def run(args) -> int:
         if mode == "fair":
             line += f"; {stats['loops']} lassos, {stats['fair']} fair: liveness judged"
         print(line + ")")
-    print(f"verdict     PASSED (no counterexample in {total} traces)")
+    explored = ""
+    if args.explore:
+        from specc.testing import explore
+        try:
+            ex = explore(model, make, max_transitions=args.explore)
+        except CounterexampleError as e:
+            print("explore     COUNTEREXAMPLE (breadth first: a shortest trace)\n")
+            print(e.render())
+            print("\nverdict     FAILED (exploration)")
+            return 1
+        print(f"explore     {ex.states} states, {ex.transitions} transitions ok "
+              f"({ex.dead_ends} into a dead end); "
+              + ("every reachable state expanded" if ex.complete else
+                 f"stopped at --explore {args.explore}")
+              + ("" if ex.exact else "; the controller's memory is not visible: states "
+                 "are told apart by the spec's variables only"))
+        explored = f" and {ex.transitions} explored transitions"
+    print(f"verdict     PASSED (no counterexample in {total} traces{explored})")
     print(f"time        {time.perf_counter() - t0:.2f} s")
     return 0

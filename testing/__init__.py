@@ -15,9 +15,11 @@ against its spec with hypothesis (docs/testing.md).
 realises them in closed loop against the controller and checks sys init, sys
 safety and, on fair lassos, sys justice; a failure raises `CounterexampleError`
 with the trace as a table.  `controller_machine` is the same as a hypothesis
-`RuleBasedStateMachine`.
+`RuleBasedStateMachine`; `explore` walks the closed loop breadth first (every
+legal input in every reachable state, within a bound).
 """
 from .check import check_controller
+from .explore import Exploration, explore
 from .model import Move, SpecModel, load, model_of
 from .run import ClosedLoop, memory_probe
 from .stateful import controller_machine
@@ -26,4 +28,4 @@ from .trace import CounterexampleError, Trace
 
 __all__ = ["env_traces", "check_controller", "controller_machine", "CounterexampleError",
            "Trace", "TracePlan", "SpecModel", "Move", "load", "model_of", "MODES",
-           "ClosedLoop", "memory_probe"]
+           "ClosedLoop", "memory_probe", "explore", "Exploration"]

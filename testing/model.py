@@ -135,6 +135,8 @@ class SpecModel:
         self._extremes: dict = {}
         self._safest: dict = {}
         self._initial: list[Move] | None = None
+        self._dead: dict = {}
+        self._can_move = b.exist(self._xp, rho_e)
         self.transitions: dict = {}  # (key, input codes, outputs) -> verdict (`run.py`)
         self.starts: dict = {}  # (input codes, outputs) -> verdict
         self.shared_monitor = SpecMonitor(self.spec)  # positioned before each use
@@ -222,6 +224,14 @@ class SpecModel:
                     got = self._rank(a, self._enumerate(r))
                     break
             self._moves[key] = got
+        return got
+
+    def is_dead_end(self, key: tuple) -> bool:
+        """Does the environment have no legal move (rho_e) in the state `key`?"""
+        got = self._dead.get(key)
+        if got is None:
+            b = self.bdd
+            got = self._dead[key] = b.bdd.let(self.assignment(key), self._can_move) == b.false
         return got
 
     def _rank(self, a: dict, moves: list[Move]) -> list[Move]:

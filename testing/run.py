@@ -97,6 +97,13 @@ class ClosedLoop:
     def _judge(self, events, held, key):
         self.held.append(held)
         bad = [(p, d) for p, d in events if p.side == "sys"]
+        if bad and key is not None and all(p.state_only for p, _d in bad) \
+                and self.model.is_dead_end(key):
+            # guarantees about the current state, on a state the environment has no
+            # legal move from: it moves first, so it is in breach there and the game
+            # never asks the system to leave that state (the verifier agrees)
+            self.key = None
+            return
         if bad:
             p, d = bad[0]
             t = len(self.trace) - 1

@@ -5,8 +5,10 @@ refill, redirect a transition, delay a move) run through
 `InterpretedController(machine, game=...)`.  The symbolic verifier
 (`specc.synth.verify.check`) decides which mutants violate the spec; among
 those, `specc.testing` must kill at least 95 % within a bounded number of
-examples per mode.  The default run mutates the grid robot; the HSR delivery
-machine (each verification takes seconds) is marked slow.
+examples per mode, and what the traces miss the breadth-first `explore` (every
+legal input in every reachable state) must catch.  The default run mutates the
+grid robot; the HSR delivery machine (each verification takes seconds) is
+marked slow.
 """
 from __future__ import annotations
 
@@ -16,10 +18,11 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+from specc.compiler import codegen
 from specc.controllers import SpecBundle
 from specc.synth import verify
 from specc.synth.interpret import InterpretedController
-from specc.testing import CounterexampleError, check_controller, env_traces
+from specc.testing import CounterexampleError, check_controller, env_traces, explore
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CI = dict(derandomize=True, database=None, deadline=None,
@@ -82,12 +85,13 @@ def mutant(machine, game, kind: str, rng: random.Random):
     return m
 
 
-def violates(m, game) -> bool:
+def violates(m, game) -> set[str]:
+    """The checks of the verifier the mutant fails (empty: it keeps the spec)."""
     try:
         verify.check(m, game=game)
-    except verify.VerificationError:
-        return True
-    return False
+    except verify.VerificationError as e:
+        return {c.name for c in e.result.failures}
+    return set()
 
 
 def killed(b, m, examples: int, length: int) -> bool:
@@ -104,36 +108,69 @@ def killed(b, m, examples: int, length: int) -> bool:
     return False
 
 
-def kill_rate(name: str, n: int, examples: int, length: int, seed: int = 0):
+def explored(b, m, bound: int) -> bool:
+    """Does `explore` (every legal input in every reachable state, at most `bound`
+    transitions) find a counterexample on the mutant, compiled to Python?"""
+    src = codegen.generate(b.strategy, "python", form="explicit", machine=m).files[".py"]
+    ns: dict = {"__name__": "mutant"}
+    exec(compile(src, "<mutant>", "exec"), ns)
+    try:
+        explore(b, ns["Controller"], max_transitions=bound)
+    except CounterexampleError:
+        return True
+    return False
+
+
+def kill_rate(name: str, n: int, examples: int, length: int, seed: int = 0,
+              bound: int | None = None):
+    """(violating mutants, killed by traces, safety violators (initial, moves, safety:
+    what exploration judges; fairness needs lassos), killed by exploration, by either)."""
     b = SpecBundle.from_file(str(ROOT / "examples" / name))
     machine, game = b.machine, b.game
     rng = random.Random(seed)
-    bad = dead = 0
+    bad = dead = unsafe = found = either = 0
     tried = 0
     while bad < n and tried < 6 * n:
         tried += 1
         m = mutant(machine, game, KINDS[tried % len(KINDS)], rng)
-        if m is None or not violates(m, game):
+        failed = violates(m, game) if m is not None else set()
+        if not failed:
             continue
         bad += 1
-        dead += killed(b, m, examples, length)
-    return bad, dead
+        unsafe += bool(failed - {"fairness"})
+        by_traces = killed(b, m, examples, length)
+        by_explore = bound is not None and explored(b, m, bound)
+        dead += by_traces
+        found += by_explore
+        either += by_traces or by_explore
+    return bad, dead, unsafe, found, either
 
 
-def _report(name, bad, dead):
+def _report(name, bad, dead, how="traces"):
     rate = dead / bad if bad else 0.0
-    print(f"\nmutation {name}: {dead}/{bad} violating mutants killed ({100 * rate:.1f} %)")
+    print(f"\nmutation {name} ({how}): {dead}/{bad} violating mutants killed "
+          f"({100 * rate:.1f} %)")
     return rate
 
 
 def test_mutants_of_the_grid_robot_are_killed():
-    bad, dead = kill_rate("grid_robot.gr1", 12, examples=40, length=20)
-    assert bad >= 10
+    bad, dead, unsafe, found, either = kill_rate("grid_robot.gr1", 12, examples=40,
+                                                 length=20, bound=5000)
+    assert bad >= 10 and unsafe >= 5
     assert _report("grid_robot.gr1", bad, dead) >= 0.95
+    # exploration judges no lassos: it must catch every mutant that breaks safety
+    assert found == unsafe, (found, unsafe)
 
 
 @pytest.mark.slow
 def test_mutants_of_the_hsr_controller_are_killed():
-    bad, dead = kill_rate("hsr_delivery.gr1", 24, examples=100, length=30)
+    # random traces reach the mutated state and input of about half the violating
+    # mutants within 100 examples per mode (a mutation sits at one input of one of
+    # ~1,400 closed-loop states); the breadth-first exploration reaches all of them
+    bad, dead, unsafe, found, either = kill_rate("hsr_delivery.gr1", 24, examples=100,
+                                                 length=30, bound=60000)
     assert bad >= 20
-    assert _report("hsr_delivery.gr1", bad, dead) >= 0.95
+    _report("hsr_delivery.gr1", bad, dead)
+    _report("hsr_delivery.gr1", bad, found, "exploration")
+    assert found == unsafe, (found, unsafe)
+    assert _report("hsr_delivery.gr1", bad, either, "traces or exploration") >= 0.95
