@@ -101,11 +101,11 @@ class RandomPlant:
         """A random option after which the environment can still move (else any)."""
         order = list(options)
         self.rng.shuffle(order)
-        saved = self.ref._state
+        saved = self.ref.snapshot()
         for x in order:
             enter(x)
             alive = bool(self.ref.legal_inputs())
-            self.ref._state = saved
+            self.ref.restore(saved)
             if alive:
                 break
         else:

@@ -320,6 +320,17 @@ class InterpretedController:
     def is_dead_end(self) -> bool:
         return not self.legal_inputs()
 
+    def snapshot(self):
+        """The controller's whole state, to `restore` later (a look-ahead: try an
+        input, look, go back).  Opaque; valid for this controller only."""
+        return (self._state, self._node, getattr(self, "_inputs_now", None))
+
+    def restore(self, snap) -> None:
+        """Go back to a state taken by `snapshot`."""
+        self._state, self._node, now = snap
+        if self._mode == "graph":
+            self._inputs_now = now
+
     def resume(self, inputs: Mapping, outputs: Mapping | None = None) -> dict:
         """Jump to a winning state whose inputs are `inputs` and return its outputs.
 
