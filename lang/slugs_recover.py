@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from . import ast as A
 from .errors import Location
-from .slugsin import Names, _keywords
+from .slugsin import Names, _keywords, balanced
 
 __all__ = ["MAX_TABLE_BITS"]  # the rest is for slugs_gr1.py, which prints what is recovered
 
@@ -339,7 +339,7 @@ class _Recovery:
         ints = [o for o in operands if self.support(o)]
         if len(ints) < 2:
             return None
-        whole = _chain(ints, n.op, n.loc)
+        whole = balanced(ints, n.op, n.loc)
         self._keep.append(whole)
         sup = self.support(whole)
         by: dict[frozenset, list] = {}  # operands over one and the same integer
@@ -351,7 +351,7 @@ class _Recovery:
         replaced: dict[int, object] = {}
         for groups in attempts:
             for g in groups:
-                e = _chain(g, n.op, n.loc)
+                e = balanced(g, n.op, n.loc)
                 self._keep.append(e)
                 sup = self.support(e)
                 p = self.nice(e, sup) if len(sup) == 1 else self.predicate(e, sup, n.loc)
@@ -364,7 +364,7 @@ class _Recovery:
         if not replaced:
             return None
         new = [replaced.get(id(o), o) for o in operands]
-        new = _chain([o for o in new if o is not None], n.op, n.loc)
+        new = balanced([o for o in new if o is not None], n.op, n.loc)
         self.regrouped.add(id(new))
         self._keep.append(new)
         return new
@@ -505,17 +505,6 @@ def _threshold(by_d: dict[int, bool]):
     if min(true) > max(false):
         return ">=", min(true)
     return None
-
-
-def _chain(parts, op, loc):
-    """A balanced `op`-chain of `parts` (at least one)."""
-    parts = list(parts)
-    while len(parts) > 1:
-        nxt = [A.Binary(op, parts[i], parts[i + 1], loc) for i in range(0, len(parts) - 1, 2)]
-        if len(parts) % 2:
-            nxt.append(parts[-1])
-        parts = nxt
-    return parts[0]
 
 
 def _sum(terms, loc):

@@ -412,15 +412,7 @@ class Emitter:
                 todo.extend(reversed(m.args))
             else:
                 operands.append(m)
-        return self._balanced([self._expr(m) for m in operands], _BINARY[n.op], n.loc)
-
-    def _balanced(self, parts: list[A.Expr], op: str, loc: Location) -> A.Expr:
-        while len(parts) > 1:
-            nxt = [A.Binary(op, parts[i], parts[i + 1], loc) for i in range(0, len(parts) - 1, 2)]
-            if len(parts) % 2:
-                nxt.append(parts[-1])
-            parts = nxt
-        return parts[0]
+        return balanced([self._expr(m) for m in operands], _BINARY[n.op], n.loc)
 
 
 # ---- the importer ------------------------------------------------------------------
@@ -517,3 +509,15 @@ def parse_slugsin(text: str, file: str = "<input>") -> A.Spec:
     if not isinstance(text, str):
         raise TypeError("parse_slugsin() takes the source text as a str")
     return read_slugsin(text, file).spec
+
+
+def balanced(parts, op: str, loc: Location) -> A.Expr:
+    """A balanced `op`-chain of `parts` (at least one): depth log2(n), not n, so that
+    long Slugs conjunctions stay within the `.gr1` parser's nesting limit."""
+    parts = list(parts)
+    while len(parts) > 1:
+        nxt = [A.Binary(op, parts[i], parts[i + 1], loc) for i in range(0, len(parts) - 1, 2)]
+        if len(parts) % 2:
+            nxt.append(parts[-1])
+        parts = nxt
+    return parts[0]

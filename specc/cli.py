@@ -17,6 +17,7 @@ column and a caret under the offending text.  Reference: docs/cli.md.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import os
@@ -31,7 +32,8 @@ from specc.lang.slugs import FORMATS, format_for, parse_as
 from specc.synth import ALIASES, SEMANTICS, canonical_semantics, deadlock, solve, vacuity
 from specc.synth.verify import VerificationError as _VerificationError
 
-__all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL"]
+__all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL",
+           "stdout_to_stderr"]
 
 EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -120,6 +122,28 @@ def _common_options(c) -> None:
                    + " (aliases: " + ", ".join(f"{k}={v}" for k, v in ALIASES.items()) + ")")
     c.add_argument("--backend", default="cudd", choices=["cudd", "autoref"],
                    help="BDD library (default: cudd)")
+
+
+@contextlib.contextmanager
+def stdout_to_stderr():
+    """Send what a library writes while a subcommand computes (an LP solver's banner,
+    natively on fd 1 or through Python's sys.stdout) to stderr, so that standard
+    output carries only our report (`specc plan`, `specc run`: `--json` stays JSON)."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:           # no real fd 1 (embedded use): Python-level writes only
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+        return
+    try:
+        os.dup2(2, 1)
+        with contextlib.redirect_stdout(sys.stderr):   # solvers that print through Python
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _defines(items: Sequence[str]) -> dict[str, int | bool]:

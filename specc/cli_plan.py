@@ -19,12 +19,12 @@ docs/sea.md.
 """
 from __future__ import annotations
 
-import contextlib
 import importlib
 import json
 import os
 import sys
 
+from specc.cli import stdout_to_stderr
 from specc.lang import SpeccUsageError
 
 __all__ = ["add_parser", "run", "ROBOTS"]
@@ -76,27 +76,6 @@ def add_parser(sub, common_options, parser_class) -> None:
 
 
 # ---- helpers ----------------------------------------------------------------------------
-@contextlib.contextmanager
-def _stdout_to_stderr():
-    """Send what the LP solver writes (its banner, natively on fd 1 or through
-    Python's sys.stdout) to stderr, so that standard output carries only our report."""
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:           # no real fd 1 (embedded use): Python-level writes only
-        with contextlib.redirect_stdout(sys.stderr):
-            yield
-        return
-    try:
-        os.dup2(2, 1)
-        with contextlib.redirect_stdout(sys.stderr):   # solvers that print through Python
-            yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
 def _robot(name: str, pseudo_mass: float | None):
     module, factory, default_disc = ROBOTS[name]
     try:
@@ -180,7 +159,7 @@ def run(args) -> int:
     if not quiet:
         kind = "rigid" if args.rigid else "compliant"
         sys.stderr.write(f"planning {robot.name} ({kind}, {disc}, LP backend {args.backend})\n")
-    with _stdout_to_stderr():
+    with stdout_to_stderr():
         result = plan(robot, rigid=args.rigid, discretization=disc, backend=args.backend,
                       max_iterations=args.max_iterations, tolerance=args.tolerance,
                       callback=_progress(quiet))
@@ -279,7 +258,7 @@ def _zero_input(args, robot, disc) -> int:
     dt = 0.0095 if args.dt is None else args.dt
     if args.horizon <= dt:
         raise SpeccUsageError(f"--horizon {args.horizon} must exceed the time step {dt}")
-    with _stdout_to_stderr():
+    with stdout_to_stderr():
         res = zero_input_test(robot, DRACO_RELEASE, dt=dt, horizon=args.horizon,
                               discretization=disc)
         figures = []

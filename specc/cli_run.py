@@ -190,8 +190,8 @@ def run_command(args) -> int:
         return 1
     for w in bundle.game.warnings:
         print(w.render(text), file=sys.stderr)
-    from specc.cli_plan import _stdout_to_stderr  # what a plant's solver prints stays off stdout
-    with _stdout_to_stderr():
+    from specc.cli import stdout_to_stderr  # what a plant's solver prints stays off stdout
+    with stdout_to_stderr():
         plant, plant_options = _make_plant(args, bundle)
     controller = bundle.controller(args.controller_form)
     monitor = bundle.monitor()
@@ -215,7 +215,7 @@ def run_command(args) -> int:
         progress = _Progress(until, steps) if sys.stderr.isatty() and not args.json else None
         ex = Executor(controller, plant, monitor=monitor, policy=args.policy, trace=trace,
                       on_step=progress.update if progress else None)
-        with _stdout_to_stderr():
+        with stdout_to_stderr():
             result = ex.run(steps=steps, until=until)
         if progress:
             progress.done()

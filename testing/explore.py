@@ -96,7 +96,7 @@ def explore(spec, make_controller: Callable[[], object], *, max_transitions: int
 
     exact = True
     seen: set = set()
-    queue: deque = deque()  # (path of moves: initial move first)
+    queue: deque = deque()  # (path of moves, initial move first; the state it reaches)
     taken = dead = 0
     for m in _initial(model):
         if taken >= max_transitions:
@@ -113,15 +113,9 @@ def explore(spec, make_controller: Callable[[], object], *, max_transitions: int
         node = (loop.key, probe() if probe else None)
         if node not in seen:
             seen.add(node)
-            queue.append((m,))
+            queue.append(((m,), loop.key))
     while queue:
-        path = queue.popleft()
-        ctl = make_controller()
-        loop = ClosedLoop(model, ctl, mode="explore")
-        loop.reset(path[0])
-        for m in path[1:]:
-            loop.step(m)
-        here = loop.key
+        path, here = queue.popleft()
         for m in _legal(model, here):
             if taken >= max_transitions:
                 return Exploration(len(seen), taken, False, exact, dead)
@@ -139,5 +133,5 @@ def explore(spec, make_controller: Callable[[], object], *, max_transitions: int
             node = (loop.key, probe() if probe else None)
             if node not in seen:
                 seen.add(node)
-                queue.append(path + (m,))
+                queue.append((path + (m,), loop.key))
     return Exploration(len(seen), taken, True, exact, dead)

@@ -32,8 +32,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from specc.compiler.symbols import Variable
-from specc.synth.interpret import controller_schema, hidden_bits, public_inputs
+from specc.synth.interpret import controller_schema, hidden_bits, public_inputs, value_code
 from specc.synth.strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",
@@ -92,15 +91,6 @@ def public_outputs(schema: dict) -> list[str]:
     return [e["name"] for e in schema["outputs"]]
 
 
-def _code(entry: dict, value) -> int:
-    t = entry["type"]
-    if t == "bool":
-        return int(bool(value))
-    if t == "enum":
-        return entry["values"].index(value)
-    return int(value) - entry["lo"]
-
-
 def _width(entry: dict) -> int:
     t = entry["type"]
     if t == "bool":
@@ -136,7 +126,7 @@ class ExplicitTables:
     def input_code(self, values: dict) -> int:
         code = 0
         for e, off in zip(self.schema["inputs"], self.in_offsets):
-            code |= _code(e, values[e["name"]]) << off
+            code |= value_code(e, values[e["name"]]) << off
         return code
 
 
@@ -158,7 +148,7 @@ def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
     def code_of(state: dict) -> int:
         c = 0
         for e, o in zip(ins, offsets):
-            c |= _code(e, state[e["name"]]) << o
+            c |= value_code(e, state[e["name"]]) << o
         return c
 
     minimized = bool(machine.graph.get("minimized"))
