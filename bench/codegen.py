@@ -49,8 +49,8 @@ import tempfile
 import time
 
 from specc.compiler import compile_text
-from specc.compiler.codegen import c_fields, generate
-from specc.compiler.codegen.slugs_json import to_slugs_json
+from specc.codegen import c_fields, generate
+from specc.codegen.slugs_json import to_slugs_json
 from specc.synth import solve
 from specc.synth.interpret import InterpretedController
 from specc.synth.minimize import minimize

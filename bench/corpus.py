@@ -118,7 +118,7 @@ def profile(row: dict, init: str) -> str:
     import warnings
 
     from specc.compiler import compile_spec
-    from specc.lang.slugs import format_for, parse_as
+    from specc.lang.formats import format_for, parse_as
     from specc.synth import solve
 
     path = row["path"]

@@ -44,7 +44,7 @@ import re
 from dataclasses import dataclass
 
 from specc.lang.errors import Location
-from specc.lang.slugsin import SpeccUnsupportedError
+from specc.lang.errors import SpeccUnsupportedError
 
 from . import ir
 from .bitblast import Blaster

@@ -5,12 +5,13 @@ runtime) and imports nothing else of specc.
 """
 from . import ast
 from .errors import (Diagnostic, Location, SpeccError, SpeccGR1Error, SpeccNameError,
-                     SpeccRangeError, SpeccSyntaxError, SpeccTypeError, SpeccUsageError,
-                     render)
+                     SpeccRangeError, SpeccSyntaxError, SpeccTypeError, SpeccUnsupportedError,
+                     SpeccUsageError, render)
 from .parser import grammar_text, parse
 
 __all__ = [
     "ast", "parse", "grammar_text", "render",
     "Location", "Diagnostic", "SpeccError", "SpeccSyntaxError", "SpeccNameError",
     "SpeccTypeError", "SpeccRangeError", "SpeccGR1Error", "SpeccUsageError",
+    "SpeccUnsupportedError",
 ]

@@ -20,6 +20,7 @@ __all__ = [
     "SpeccRangeError",
     "SpeccGR1Error",
     "SpeccUsageError",
+    "SpeccUnsupportedError",
     "Diagnostic",
     "render",
 ]
@@ -136,6 +137,12 @@ class SpeccUsageError(SpeccError, ValueError):
     """Bad command-line usage or option values (not tied to a source location)."""
 
     kind = "usage error"
+
+
+class SpeccUnsupportedError(SpeccError, ValueError):
+    """A construct of a foreign format that specc does not (yet) import or export."""
+
+    kind = "unsupported"
 
 
 @dataclass(frozen=True)

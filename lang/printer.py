@@ -14,7 +14,7 @@ name), and a property's outermost `G`/`G F` are printed as `always`/`always
 eventually`.  The printer is iterative, so a deep AST does not overflow
 Python's stack; note that `parse` refuses text nested more than
 `parser.MAX_NESTING` levels, so a converter producing very deep formulas
-should cut them into defines first (`specc.lang.slugs_gr1` does).
+should cut them into defines first (`specc.lang.slugs.to_gr1` does).
 """
 from __future__ import annotations
 

@@ -3,6 +3,6 @@
 * `specc.planners.sea` - the series-elastic-actuator sequential-linear-programming
   trajectory planner of Schlossman (2019), chapter 2.
 """
-from specc.planners import sea
+from . import sea
 
 __all__ = ["sea"]

@@ -28,7 +28,7 @@ from typing import Sequence
 from specc import __version__
 from specc.compiler import compile_spec
 from specc.lang import SpeccError, SpeccUsageError
-from specc.lang.slugs import FORMATS, format_for, parse_as
+from specc.lang.formats import FORMATS, format_for, parse_as
 from specc.synth import ALIASES, SEMANTICS, canonical_semantics, deadlock, solve, vacuity
 from specc.synth.verify import VerificationError as _VerificationError
 
@@ -45,7 +45,7 @@ AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 # common_options, parser_class)` (registers its parser, `set_defaults(run=...)`)
 # and `run(args) -> int`.  They import heavy libraries inside `run`, so that
 # `specc check` starts as fast as before.
-_COMMAND_MODULES: tuple[str, ...] = ("specc.cli_run", "specc.cli_plan", "specc.cli_test")
+_COMMAND_MODULES: tuple[str, ...] = ("specc.cli_run", "specc.cli_plan", "specc.cli_testing")
 
 _SEMANTICS_TEXT = {
     "forall-exists": "for every initial input allowed by the assumptions there is an initial "
@@ -264,7 +264,7 @@ def _check(args) -> int:
 
 def _synth(args) -> int:
     """`specc synth`: solve, extract, verify, (enumerate, minimise,) emit."""
-    from specc.compiler import codegen
+    from specc import codegen
     from specc.synth import minimize as _minimize
     from specc.synth import verify
     from specc.synth.strategy import explicit, extract
@@ -342,9 +342,9 @@ def _emit(args, emit, strategy, game, machine, form, codegen):
         g = codegen.generate(strategy, "python", form=form, machine=machine)
         return [(_out(args), g.files[".py"])], g
     if emit == "json":
-        from specc.compiler.codegen.slugs_json import to_slugs_json
+        from specc.codegen.slugs_json import to_slugs_json
         return [(_out(args), to_slugs_json(machine, game))], None
-    from specc.compiler.codegen import dot
+    from specc.codegen import dot
     source = dot.to_dot(machine, game)
     if emit == "dot":
         return [(_out(args), source)], None
@@ -390,7 +390,7 @@ def _convert(args) -> int:
     from specc.compiler import classify, elaborate
     from specc.compiler.export_slugs import to_slugsin, to_structuredslugs
     from specc.lang.printer import format_spec
-    from specc.lang.slugs_gr1 import to_gr1
+    from specc.lang.slugs.to_gr1 import to_gr1
 
     defines = _defines(args.defines)
     text, name = _read(args.file)

@@ -33,7 +33,7 @@ from typing import Mapping
 
 from specc.compiler import SpecMonitor, compile_spec
 from specc.lang import SpeccError
-from specc.lang.slugs import format_for, parse_as
+from specc.lang.formats import format_for, parse_as
 from specc.synth import canonical_semantics, solve
 
 __all__ = ["SpecBundle", "UnrealizableError", "CONTROLLER_FORMS"]
@@ -89,7 +89,7 @@ class SpecBundle:
 
     @cached_property
     def python_source(self) -> str:
-        from specc.compiler import codegen
+        from specc import codegen
         return codegen.generate(self.strategy, "python", form="explicit",
                                 machine=self.machine).files[".py"]
 
@@ -101,8 +101,8 @@ class SpecBundle:
 
     @cached_property
     def _c_library(self) -> str:
-        from specc.compiler import codegen
-        from specc.compiler.codegen.cbinding import compile_shared
+        from specc import codegen
+        from specc.codegen.cbinding import compile_shared
         gen = codegen.generate(self.strategy, "c", form="explicit", machine=self.machine,
                                prefix="ctrl", base="controller")
         self._tmp = tempfile.TemporaryDirectory(prefix="specc-c-")
@@ -111,7 +111,7 @@ class SpecBundle:
 
     @property
     def schema(self) -> dict:
-        from specc.synth.interpret import controller_schema
+        from specc.synth.contract import controller_schema
         return controller_schema(self.game)
 
     def controller(self, form: str = "interpreted"):
@@ -122,7 +122,7 @@ class SpecBundle:
         if form == "python":
             return self._python_namespace["Controller"]()
         if form == "c":
-            from specc.compiler.codegen.cbinding import CController
+            from specc.codegen.cbinding import CController
             return CController(self._c_library, "ctrl", self._python_namespace["SCHEMA"])
         from specc.lang import SpeccUsageError
         raise SpeccUsageError(f"unknown controller form {form!r}; use one of "

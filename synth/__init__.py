@@ -5,19 +5,21 @@ fixpoint (`gr1.py`, `cpre.py`, `initial.py`) and returns a `Solution` with the
 winning region and the iterates; `strategy.extract` turns them into a
 deterministic symbolic Mealy machine and `strategy.explicit` enumerates it;
 `minimize` merges equivalent states; `verify` checks a strategy against the
-spec independently of the fixpoint; `interpret` runs one step by step;
+spec independently of the fixpoint; `contract` is what every controller form implements (schema, value codes,
+controller errors); `interpret` runs one step by step;
 `vacuity` explains specs realizable only because the environment cannot move;
 `deadlock` tells specs the system wins only by leaving the environment stuck.
 Imports only `specc.compiler` (its `Game`) and `specc.lang`.
 """
-from . import deadlock, interpret, minimize, vacuity, verify
+from . import contract, deadlock, interpret, minimize, vacuity, verify
 from .gr1 import Iterates, Solution, cpre, solve
-from .initial import ALIASES, SEMANTICS, canonical_semantics, check_initial
+from .initial import (ALIASES, DEFAULT_INIT, SEMANTICS, InitSemantics, canonical_semantics,
+                      check_initial)
 from .interpret import InterpretedController
 from .strategy import SymbolicStrategy, explicit, extract
 from .verify import VerificationError
 
-__all__ = ["solve", "cpre", "Solution", "Iterates", "SEMANTICS", "ALIASES",
+__all__ = ["solve", "cpre", "Solution", "Iterates", "InitSemantics", "DEFAULT_INIT", "SEMANTICS", "ALIASES",
            "canonical_semantics", "check_initial", "vacuity", "deadlock", "extract", "explicit",
-           "SymbolicStrategy", "minimize", "verify", "interpret", "InterpretedController",
+           "SymbolicStrategy", "minimize", "verify", "interpret", "InterpretedController", "contract",
            "VerificationError"]

@@ -17,21 +17,76 @@ witness: the initial inputs (and outputs) on which it fails.
 """
 from __future__ import annotations
 
+import enum
+
 from specc.compiler import Game
 from specc.lang.errors import SpeccUsageError
 
-__all__ = ["SEMANTICS", "ALIASES", "canonical_semantics", "check_initial"]
-
-SEMANTICS = ("forall-exists", "forall-forall", "exists-forall", "exists-exists")
-ALIASES = {"robotics": "forall-forall", "slugs": "forall-exists"}
+__all__ = ["InitSemantics", "DEFAULT_INIT", "SEMANTICS", "ALIASES", "canonical_semantics",
+           "check_initial"]
 
 
-def canonical_semantics(name: str) -> str:
-    n = ALIASES.get(name, name)
-    if n not in SEMANTICS:
-        raise SpeccUsageError(f"unknown initial-condition semantics {name!r}; choose one of: "
-                              + ", ".join(SEMANTICS + tuple(ALIASES)))
-    return n
+class InitSemantics(enum.StrEnum):
+    """A reading of the initial condition.  Parsed once, where a user names it
+    (`InitSemantics.parse`: the CLI's `--init`, the public API); everything below
+    takes the enum.  The value is the name users write, so it prints and
+    serialises (JSON, trace headers) as that name."""
+
+    FORALL_EXISTS = "forall-exists"
+    FORALL_FORALL = "forall-forall"
+    EXISTS_FORALL = "exists-forall"
+    EXISTS_EXISTS = "exists-exists"
+
+    @classmethod
+    def parse(cls, name: "str | InitSemantics") -> "InitSemantics":
+        """The reading `name` names (a canonical name or an alias of `ALIASES`)."""
+        if isinstance(name, cls):
+            return name
+        try:
+            return cls(ALIASES.get(name, name))
+        except ValueError:
+            raise SpeccUsageError(f"unknown initial-condition semantics {name!r}; choose one of: "
+                                  + ", ".join(SEMANTICS + tuple(ALIASES))) from None
+
+    @property
+    def env_universal(self) -> bool:
+        """Is every initial input allowed by theta_e considered (forall), or one (exists)?"""
+        return self in (InitSemantics.FORALL_EXISTS, InitSemantics.FORALL_FORALL)
+
+    @property
+    def sys_universal(self) -> bool:
+        """Must every initial output allowed by theta_s win (forall), or one (exists)?"""
+        return self is InitSemantics.FORALL_FORALL
+
+    @property
+    def sys_first(self) -> bool:
+        """Does the system fix its initial outputs before it sees the inputs?"""
+        return self is InitSemantics.EXISTS_FORALL
+
+    @property
+    def text(self) -> str:
+        """What the reading says, in one line (the CLI prints it)."""
+        return _TEXT[self]
+
+
+DEFAULT_INIT = InitSemantics.FORALL_EXISTS
+SEMANTICS = tuple(s.value for s in InitSemantics)
+ALIASES = {"robotics": InitSemantics.FORALL_FORALL.value, "slugs": InitSemantics.FORALL_EXISTS.value}
+_TEXT = {
+    InitSemantics.FORALL_EXISTS: "for every initial input allowed by the assumptions there is an "
+                                 "initial output allowed by the guarantees from which the system "
+                                 "wins",
+    InitSemantics.FORALL_FORALL: "every initial state allowed by the assumptions and guarantees "
+                                 "together must be winning",
+    InitSemantics.EXISTS_FORALL: "the system fixes its initial outputs before it sees the initial "
+                                 "inputs",
+    InitSemantics.EXISTS_EXISTS: "the system picks the whole initial state",
+}
+
+
+def canonical_semantics(name: "str | InitSemantics") -> InitSemantics:
+    """`InitSemantics.parse(name)`."""
+    return InitSemantics.parse(name)
 
 
 def _pick(game: Game, u, bits) -> dict | None:

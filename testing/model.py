@@ -54,7 +54,7 @@ from typing import Mapping, Sequence
 
 from specc.compiler import Game, SpecMonitor, compile_spec
 from specc.lang import SpeccUsageError
-from specc.lang.slugs import format_for, parse_as
+from specc.lang.formats import format_for, parse_as
 from specc.synth import solve
 
 __all__ = ["SpecModel", "Move", "load", "model_of"]

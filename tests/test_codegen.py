@@ -29,14 +29,14 @@ from hypothesis import strategies as st
 
 from specc.cli import main
 from specc.compiler import compile_text
-from specc.compiler.codegen import c_fields, generate
-from specc.compiler.codegen.cbinding import CController
-from specc.compiler.codegen.c import c_explicit
-from specc.compiler.codegen.model import ExplicitTables, meta
+from specc.codegen import c_fields, generate
+from specc.codegen.cbinding import CController
+from specc.codegen.c import c_explicit
+from specc.codegen.model import ExplicitTables, meta
 from specc.lang import SpeccUsageError
 from specc.synth import solve
-from specc.synth.interpret import (AssumptionViolation, InputError, InterpretedController,
-                                   NotResetError)
+from specc.synth.contract import AssumptionViolation, InputError, NotResetError
+from specc.synth.interpret import InterpretedController
 from specc.synth.minimize import minimize
 from specc.synth.strategy import explicit, extract
 
@@ -374,7 +374,7 @@ _PROCESS = r"""
 import hashlib, pathlib, sys
 sys.path.insert(0, {tests!r})
 from test_codegen import _digest, _strategy, _texts
-from specc.compiler.codegen import generate
+from specc.codegen import generate
 for name in {names!r}:
     path = pathlib.Path({root!r}) / "examples" / name
     print(name, _digest(_texts(_strategy(path.read_text(), str(path))[1])))

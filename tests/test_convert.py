@@ -24,9 +24,9 @@ from specc.compiler.export_slugs import slugs_names, to_slugsin, to_structuredsl
 from specc.lang import SpeccError, parse
 from specc.lang import ast as A
 from specc.lang.printer import format_expr, format_spec
-from specc.lang.slugs import SpeccUnsupportedError, format_for, parse_as
-from specc.lang.slugs_gr1 import readable, to_gr1
-from specc.lang.slugsin import read_slugsin
+from specc.lang.formats import SpeccUnsupportedError, format_for, parse_as
+from specc.lang.slugs.to_gr1 import readable, to_gr1
+from specc.lang.slugs.slugsin import read_slugsin
 from specc.synth import solve
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from specc import SpeccError
 from specc.compiler import compile_text
-from specc.compiler.codegen import dot as dotmod
-from specc.compiler.codegen.dot import GraphvizNotFound, render, to_dot
+from specc.codegen import dot as dotmod
+from specc.codegen.dot import GraphvizNotFound, render, to_dot
 from specc.synth import solve
 from specc.synth.minimize import minimize
 from specc.synth.strategy import explicit, extract

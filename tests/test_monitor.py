@@ -14,7 +14,8 @@ from specc.compiler import compile_text, ir
 from specc.compiler.evaluate import codes, compile_formula, decode, evaluate
 from specc.compiler.monitor import SpecMonitor
 from specc.synth.gr1 import solve
-from specc.synth.interpret import InterpretedController, public_inputs
+from specc.synth.contract import public_inputs
+from specc.synth.interpret import InterpretedController
 from specc.synth.strategy import extract
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

@@ -323,7 +323,7 @@ def test_controller_refusing_legal_inputs_is_a_guarantee_violation(arbiter):
         def step(self, x):
             self.k += 1
             if self.k == 3:
-                from specc.synth.interpret import AssumptionViolation
+                from specc.synth.contract import AssumptionViolation
                 raise AssumptionViolation("no")
             return self.inner.step(x)
 

@@ -22,10 +22,10 @@ from specc.compiler import compile_spec
 from specc.compiler.bdd import make_backend
 from specc.lang import SpeccError, SpeccNameError, SpeccSyntaxError, SpeccTypeError, parse
 from specc.lang import ast as A
-from specc.lang.slugs import (SpeccUnsupportedError, format_for, parse_as, parse_slugsin,
-                              parse_structuredslugs)
-from specc.lang.slugsin import read_slugsin
-from specc.lang.structuredslugs import read_structuredslugs
+from specc.lang.formats import SpeccUnsupportedError, format_for, parse_as
+from specc.lang.slugs import parse_slugsin, parse_structuredslugs
+from specc.lang.slugs.slugsin import read_slugsin
+from specc.lang.slugs.structuredslugs import read_structuredslugs
 from specc.synth import solve
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

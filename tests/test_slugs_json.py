@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 
 import specgen
 from specc.compiler import compile_text
-from specc.compiler.codegen.slugs_json import from_slugs_json, slugs_bit_names, to_slugs_json
+from specc.codegen.slugs_json import from_slugs_json, slugs_bit_names, to_slugs_json
 from specc.synth import solve
 from specc.synth.minimize import check_equivalent, minimize
 from specc.synth.strategy import explicit, extract

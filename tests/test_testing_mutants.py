@@ -18,7 +18,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from specc.compiler import codegen
+from specc import codegen
 from specc.controllers import SpecBundle
 from specc.synth import verify
 from specc.synth.interpret import InterpretedController

@@ -17,7 +17,7 @@ import pytest
 from specc.cli import main
 from specc.compiler import compile_spec
 from specc.lang import parse
-from specc.lang.slugs import parse_as
+from specc.lang.formats import parse_as
 from specc.synth import solve, vacuity
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

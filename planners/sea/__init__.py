@@ -12,22 +12,22 @@ Modules, in the order of the thesis:
 * `slp`        - Algorithm 1: `plan(robot, ...) -> PlanResult` (2.3)
 * `draco`, `p170` - the two shipped robots (2.4, 2.6)
 """
-from specc.planners.sea.actuator import ActuatorModel, SEAParams, continuous_model, descriptor
-from specc.planners.sea.discretize import DISCRETIZATIONS, discretize
-from specc.planners.sea.draco import DracoLeg, draco_leg
-from specc.planners.sea.errors import InfeasibleError, ModelError, PlannerError
-from specc.planners.sea.linearize import (DiscreteModel, Linearization, build_model,
+from .actuator import ActuatorModel, SEAParams, continuous_model, descriptor
+from .discretize import DISCRETIZATIONS, discretize
+from .draco import DracoLeg, draco_leg
+from .errors import InfeasibleError, ModelError, PlannerError
+from .linearize import (DiscreteModel, Linearization, build_model,
                                           equilibrium, impedance, linearize)
-from specc.planners.sea.lp import LP_BACKENDS, LPSolution, make_lp
-from specc.planners.sea.p170 import TaurusArm, taurus_arm
-from specc.planners.sea.robot import ContactModel, Robot
-from specc.planners.sea.slp import (IterationRecord, PlanResult, initial_state, plan,
+from .lp import LP_BACKENDS, LPSolution, make_lp
+from .p170 import TaurusArm, taurus_arm
+from .robot import ContactModel, Robot
+from .slp import (IterationRecord, PlanResult, initial_state, plan,
                                     rigid_to_compliant, shrinking_trust_region)
-from specc.planners.sea.simulate import (ConsistencyReport, Simulation, consistency,
+from .simulate import (ConsistencyReport, Simulation, consistency,
                                          consistency_reports, simulate)
-from specc.planners.sea.studies import (PseudoMassSweep, ZeroInputResult, pseudo_mass_sweep,
+from .studies import (PseudoMassSweep, ZeroInputResult, pseudo_mass_sweep,
                                         zero_input_test)
-from specc.planners.sea.task import Task
+from .task import Task
 
 __all__ = [
     "SEAParams", "ActuatorModel", "descriptor", "continuous_model",

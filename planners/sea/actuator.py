@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from specc.planners.sea.errors import ModelError
+from .errors import ModelError
 
 __all__ = ["SEAParams", "ActuatorModel", "descriptor", "continuous_model"]
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
-from specc.planners.sea.errors import ModelError
+from .errors import ModelError
 
 __all__ = ["DISCRETIZATIONS", "discretize"]
 

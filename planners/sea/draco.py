@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import fsolve
 
-from specc.planners.sea.actuator import SEAParams
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.task import Task
+from .actuator import SEAParams
+from .errors import ModelError
+from .task import Task
 
 __all__ = ["DRACO_ACTUATOR", "DracoLinks", "AnkleLinkage", "KneeLinkage", "TwoPointFoot",
            "DracoLeg", "draco_leg"]

@@ -29,7 +29,7 @@ from __future__ import annotations
 import random
 from typing import Mapping
 
-from specc.planners.sea.errors import ModelError
+from .errors import ModelError
 
 __all__ = ["SEAHopPlant", "make_sea_hop_plant", "MODES"]
 
@@ -47,7 +47,7 @@ class SEAHopPlant:
         if step_time <= 0 or landing_time <= 0:
             raise ModelError("step_time and landing_time must be positive")
         if robot is None:
-            from specc.planners.sea.draco import draco_leg
+            from .draco import draco_leg
             robot = draco_leg()
         self.robot, self.discretization, self.rigid = robot, discretization, rigid
         self.backend = backend
@@ -70,8 +70,8 @@ class SEAHopPlant:
     def plan(self):
         """The cached lift-off plan and its continuous simulation (`ConsistencyReport`)."""
         if self._report is None:
-            from specc.planners.sea.simulate import consistency
-            from specc.planners.sea.slp import plan
+            from .simulate import consistency
+            from .slp import plan
             if self._plan is None:
                 self._plan = plan(self.robot, rigid=self.rigid, backend=self.backend,
                                   discretization=self.discretization)

@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from specc.planners.sea.actuator import ActuatorModel, continuous_model
-from specc.planners.sea.discretize import discretize
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.robot import Robot
+from .actuator import ActuatorModel, continuous_model
+from .discretize import discretize
+from .errors import ModelError
+from .robot import Robot
 
 __all__ = ["DiscreteModel", "Linearization", "build_model", "impedance", "linearize",
            "equilibrium"]

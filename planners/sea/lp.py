@@ -54,9 +54,9 @@ from typing import Protocol
 
 import numpy as np
 
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.linearize import DiscreteModel, Linearization
-from specc.planners.sea.task import Task
+from .errors import ModelError
+from .linearize import DiscreteModel, Linearization
+from .task import Task
 
 __all__ = ["LP_BACKENDS", "LPSolution", "LPBackend", "HighsLP", "CvxpyLP", "make_lp"]
 

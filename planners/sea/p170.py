@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from specc.planners.sea.actuator import SEAParams
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.task import Task
+from .actuator import SEAParams
+from .errors import ModelError
+from .task import Task
 
 __all__ = ["P170_ACTUATOR", "TaurusArm", "taurus_arm"]
 

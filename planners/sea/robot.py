@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from specc.planners.sea.actuator import SEAParams
+from .actuator import SEAParams
 
 if TYPE_CHECKING:
-    from specc.planners.sea.task import Task
+    from .task import Task
 
 __all__ = ["Robot", "ContactModel"]
 

@@ -44,8 +44,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import nnls
 
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.robot import Robot
+from .errors import ModelError
+from .robot import Robot
 
 __all__ = ["Simulation", "ConsistencyReport", "simulate", "consistency", "consistency_reports",
            "actuator_energy"]
@@ -307,7 +307,7 @@ def consistency(result, *, model: str | None = None, **options) -> ConsistencyRe
     A rigid plan on the compliant model starts from the compliant spring
     equilibrium the rigid plan's initial state was taken from (sea-slp.md 2.6).
     """
-    from specc.planners.sea.slp import initial_state
+    from .slp import initial_state
 
     robot, task = result.robot, result.task
     plan_kind = "rigid" if result.model.rigid else "compliant"

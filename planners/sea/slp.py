@@ -28,11 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from specc.planners.sea.errors import InfeasibleError, ModelError
-from specc.planners.sea.linearize import DiscreteModel, Linearization, build_model, equilibrium, linearize
-from specc.planners.sea.lp import make_lp
-from specc.planners.sea.robot import Robot
-from specc.planners.sea.task import Task
+from .errors import InfeasibleError, ModelError
+from .linearize import DiscreteModel, Linearization, build_model, equilibrium, linearize
+from .lp import make_lp
+from .robot import Robot
+from .task import Task
 
 __all__ = ["IterationRecord", "PlanResult", "TrustRegionSchedule", "plan", "initial_state",
            "shrinking_trust_region",

@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from specc.planners.sea.errors import ModelError
-from specc.planners.sea.linearize import build_model, linearize
-from specc.planners.sea.robot import Robot
-from specc.planners.sea.simulate import actuator_energy, gravity_potential, simulate
+from .errors import ModelError
+from .linearize import build_model, linearize
+from .robot import Robot
+from .simulate import actuator_energy, gravity_potential, simulate
 
 __all__ = ["ZeroInputResult", "zero_input_test", "PseudoMassSweep", "pseudo_mass_sweep",
            "with_pseudo_mass", "trajectory_energy", "DRACO_RELEASE"]

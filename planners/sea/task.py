@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from specc.planners.sea.errors import ModelError
+from .errors import ModelError
 
 __all__ = ["Task"]
 

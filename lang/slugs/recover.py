@@ -1,8 +1,8 @@
 """Integer recovery for Slugs imports: bit families read back as integers.
 
-The `.slugsin` importer gives every bit its own Boolean; `slugs_gr1.py` prints
+The `.slugsin` importer gives every bit its own Boolean; `to_gr1.py` prints
 the result as readable `.gr1`, and this module does the part of that which
-changes how formulas look, never what they mean (`slugs_gr1.py`'s docstring
+changes how formulas look, never what they mean (`to_gr1.py`'s docstring
 states the rules): it finds the bit families `x@0.lo.hi`, `x@1`, ... that
 Slugs' structured compiler wrote for one integer `x : lo..hi` (with the range
 constraints that make exactly its values reachable), evaluates subformulas
@@ -15,11 +15,11 @@ import itertools
 import re
 from dataclasses import dataclass
 
-from . import ast as A
-from .errors import Location
+from .. import ast as A
+from ..errors import Location
 from .slugsin import Names, _keywords, balanced
 
-__all__ = ["MAX_TABLE_BITS"]  # the rest is for slugs_gr1.py, which prints what is recovered
+__all__ = ["MAX_TABLE_BITS"]  # the rest is for to_gr1.py, which prints what is recovered
 
 MAX_TABLE_BITS = 14  # integer subformulas over more bits than this are left bit-level
 _BIT0 = re.compile(r"(.+)@0\.(\d+)\.(\d+)\Z")

@@ -49,10 +49,11 @@ import re
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from . import ast as A
-from .errors import Location, SpeccError, SpeccNameError, SpeccSyntaxError, SpeccTypeError
+from .. import ast as A
+from ..errors import (Location, SpeccError, SpeccNameError, SpeccSyntaxError, SpeccTypeError,
+                      SpeccUnsupportedError)
 
-__all__ = ["parse_slugsin", "SpeccUnsupportedError", "SECTIONS"]
+__all__ = ["parse_slugsin", "read_slugsin", "SECTIONS"]
 
 SECTIONS = ("[INPUT]", "[OUTPUT]", "[ENV_INIT]", "[SYS_INIT]", "[ENV_TRANS]", "[SYS_TRANS]",
             "[ENV_LIVENESS]", "[SYS_LIVENESS]")
@@ -87,17 +88,11 @@ _WHAT = {
 }
 
 
-class SpeccUnsupportedError(SpeccError, ValueError):
-    """A construct of a foreign format that specc does not (yet) import."""
-
-    kind = "unsupported"
-
-
 # ---- names --------------------------------------------------------------------
 
 @lru_cache(maxsize=1)
 def _keywords() -> frozenset[str]:
-    from .parser import lark_parser
+    from ..parser import lark_parser
     words = {t.pattern.value for t in lark_parser().terminals
              if t.pattern.type == "str" and re.fullmatch(r"[A-Za-z_]\w*", t.pattern.value)}
     return frozenset(words)

@@ -35,10 +35,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from . import ast as A
-from .errors import SpeccUsageError
-from .printer import format_spec
-from .slugs_recover import (MAX_TABLE_BITS, _find_integers, _ident, _Int, _kids, _range_lines,
+from .. import ast as A
+from ..errors import SpeccUsageError
+from ..printer import format_spec
+from .recover import (MAX_TABLE_BITS, _find_integers, _ident, _Int, _kids, _range_lines,
                             _Recovery)
 from .slugsin import Names, lines_of, read_slugsin
 from .structuredslugs import read_structuredslugs

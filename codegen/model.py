@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from specc.synth.interpret import controller_schema, hidden_bits, public_inputs, value_code
+from specc.synth.contract import controller_schema, hidden_bits, public_inputs, value_code
 from specc.synth.strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",

@@ -48,10 +48,10 @@ translates no temporal operator (`F G U W <> []`) and no `^`: errors here.
 A line that is already a valid Slugs prefix formula (the compiler checks this
 first: split on spaces, only `! & | ^ 1 0` and Boolean variable names, one
 value left on the stack; or any line containing a `$` token) is passed through
-as `.slugsin` and imported by `specc.lang.slugsin`'s reader.  Naming a single
+as `.slugsin` and imported by `specc.lang.slugs.slugsin`'s reader.  Naming a single
 bit `x@i` of an integer is not supported (specc keeps integers whole).
 
-Sections and reading rules are those of `.slugsin` (see `specc.lang.slugsin`):
+Sections and reading rules are those of `.slugsin` (see `specc.lang.slugs.slugsin`):
 `[ENV_INIT]` reads current inputs, `[SYS_INIT]` current inputs and outputs,
 `[ENV_TRANS]` everything but next outputs, the rest everything.
 """
@@ -61,13 +61,13 @@ import difflib
 import re
 from dataclasses import dataclass
 
-from . import ast as A
-from .errors import Location, SpeccNameError, SpeccSyntaxError, SpeccTypeError
+from .. import ast as A
+from ..errors import Location, SpeccNameError, SpeccSyntaxError, SpeccTypeError
 from .slugsin import (SECTIONS, Emitter, Imported, Line, Names, PrefixParser,
                       SpeccUnsupportedError, Tok, Var, check_reads, foreign_section_error,
                       line_loc, lines_of, loc_of, make_prop)
 
-__all__ = ["parse_structuredslugs"]
+__all__ = ["parse_structuredslugs", "read_structuredslugs"]
 
 # sections the compiler accepts (and copies to its output) besides Slugs' own
 _COMPILER_ONLY = ("[OBSERVABLE_INPUT]", "[UNOBSERVABLE_INPUT]", "[CONTROLLABLE_INPUT]")

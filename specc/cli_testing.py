@@ -109,7 +109,7 @@ def run(args) -> int:
 
     from specc.cli import _defines, _read
     from specc.compiler import compile_spec
-    from specc.lang.slugs import format_for, parse_as
+    from specc.lang.formats import format_for, parse_as
     from specc.testing import CounterexampleError, SpecModel, check_controller, env_traces
 
     if args.examples < 1:

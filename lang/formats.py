@@ -1,10 +1,10 @@
-"""Reading specs in the formats of other GR(1) tools: one entry point for the CLI and the API.
+"""Reading a spec in any format specc knows: one entry point for the CLI and the API.
 
     parse_as(fmt, text, file) -> ast.Spec      fmt: "gr1", "structuredslugs" or "slugsin"
     format_for(path) -> fmt                    the default format of a file, by extension
 
-The importers themselves are `specc.lang.structuredslugs` and
-`specc.lang.slugsin`; both produce the `.gr1` AST, so compiling and solving an
+The importers of other tools' formats live in `specc.lang.slugs` (`structuredslugs.py`,
+`slugsin.py`) and are imported only when a file of theirs is read; both produce the `.gr1` AST, so compiling and solving an
 imported spec is the same pipeline as for `.gr1` text.  docs/formats.md says
 what each Slugs construct becomes and which are not supported.
 """
@@ -15,11 +15,9 @@ import re
 from . import ast as A
 from .errors import SpeccSyntaxError, SpeccUsageError
 from .parser import parse
-from .slugsin import SpeccUnsupportedError, parse_slugsin
-from .structuredslugs import parse_structuredslugs
+from .errors import SpeccUnsupportedError
 
-__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "parse_slugsin",
-           "parse_structuredslugs", "SpeccUnsupportedError"]
+__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "SpeccUnsupportedError"]
 
 FORMATS = ("gr1", "structuredslugs", "slugsin")
 
@@ -27,7 +25,18 @@ FORMATS = ("gr1", "structuredslugs", "slugsin")
 EXTENSIONS = {".structuredslugs": "structuredslugs", ".structureslugs": "structuredslugs",
               ".slugsin": "slugsin"}
 
-_PARSERS = {"gr1": parse, "structuredslugs": parse_structuredslugs, "slugsin": parse_slugsin}
+
+
+def _parser(fmt: str):
+    if fmt == "gr1":
+        return parse
+    if fmt == "structuredslugs":
+        from .slugs.structuredslugs import parse_structuredslugs
+        return parse_structuredslugs
+    if fmt == "slugsin":
+        from .slugs.slugsin import parse_slugsin
+        return parse_slugsin
+    return None
 
 
 def format_for(path: str) -> str:
@@ -41,7 +50,7 @@ def format_for(path: str) -> str:
 
 def parse_as(fmt: str, text: str, file: str = "<input>") -> A.Spec:
     """Parse `text` in the format `fmt` into the `.gr1` AST."""
-    reader = _PARSERS.get(fmt)
+    reader = _parser(fmt)
     if reader is None:
         raise SpeccUsageError(f"unknown input format {fmt!r}; choose one of: "
                               + ", ".join(FORMATS))

@@ -24,7 +24,7 @@ import subprocess
 from typing import Mapping
 
 from specc.lang.errors import SpeccUsageError
-from specc.synth.interpret import AssumptionViolation, ControllerError, NotResetError
+from specc.synth.contract import AssumptionViolation, ControllerError, NotResetError
 
 from .c import c_fields
 

@@ -1,4 +1,4 @@
-"""specc.compiler.codegen: synthesized strategies compiled to code that runs without specc.
+"""specc.codegen: synthesized strategies compiled to code that runs without specc.
 
     generate(strategy, "python" | "c", form="explicit" | "symbolic" | "auto", ...)
         -> Generated(files={".py": text} or {".h": text, ".c": text}, form, ...)
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 from specc.lang.errors import SpeccUsageError
-from specc.synth.interpret import controller_schema, machine_schema, public_inputs
+from specc.synth.contract import controller_schema, machine_schema, public_inputs
 from specc.synth.strategy import SymbolicStrategy, explicit
 
 from .c import c_explicit, c_fields, c_symbolic
