@@ -61,7 +61,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 HSR = ROOT / "examples" / "hsr_delivery.gr1"
 GCC = shutil.which("gcc")
 # Slugs' `--explicitStrategy` time on the author's HSR file: not recorded in
-# /work/shared/corpus/slugs (verdicts.tsv has only the realizability check time)
+# tests/corpus/slugs (verdicts.tsv has only the realizability check time)
 SLUGS_EXPLICIT_S: float | None = None
 
 

@@ -3,9 +3,9 @@
     python bench/corpus.py [--timeout S] [--only REGEX] [--families slugs,synt15,genbuf,jcss12]
                            [--init forall-exists] [--json FILE]
 
-Rows: every spec of `../shared/corpus/slugs/verdicts.tsv` (Slugs' time: its
+Rows: every spec of `tests/corpus/slugs/verdicts.tsv` (Slugs' time: its
 `slugs_check_s` column, the wall time of `slugs FILE`; the structured compiler's
-time is not in it) and every instance of `../shared/corpus/gr1experiments/`
+time is not in it) and every instance of `tests/corpus/gr1experiments/`
 (Slugs' times: the table of its README, where it has one).  Each file is checked
 in a fresh process (`python -m specc check FILE --json`: a fresh BDD manager, and a
 timeout), and the phases specc reports are shown: parse (the importer), compile
@@ -27,8 +27,8 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-SLUGS = ROOT.parent / "shared" / "corpus" / "slugs"
-GR1X = ROOT.parent / "shared" / "corpus" / "gr1experiments"
+SLUGS = ROOT / "tests" / "corpus" / "slugs"
+GR1X = ROOT / "tests" / "corpus" / "gr1experiments"
 FAMILIES = ("slugs", "synt15", "genbuf", "jcss12")
 
 

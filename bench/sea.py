@@ -29,7 +29,7 @@ import numpy as np
 from specc.planners.sea import LP_BACKENDS, draco_leg, plan, shrinking_trust_region, taurus_arm
 
 BASELINE = "cvxpy-rebuild"
-CORPUS = pathlib.Path(__file__).resolve().parents[2] / "shared" / "corpus" / "sea"
+CORPUS = pathlib.Path(__file__).resolve().parents[1] / "tests" / "corpus" / "sea"
 
 
 def results() -> None:

@@ -29,13 +29,12 @@ from specc.lang.slugs.to_gr1 import readable, to_gr1
 from specc.lang.slugs.slugsin import read_slugsin
 from specc.synth import solve
 
+from corpora import SLUGS
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-CORPUS = ROOT.parent / "shared" / "corpus" / "slugs"
+CORPUS = SLUGS
 EXAMPLES = sorted((ROOT / "examples").glob("*.gr1")) + sorted((ROOT / "tests" / "data").glob("*.gr1"))
 SLOW_EXAMPLES = {"hsr_delivery.gr1", "hsr_delivery_slugs_literal.gr1"}
-
-needs_corpus = pytest.mark.skipif(not (CORPUS / "verdicts.tsv").exists(),
-                                  reason=f"the Slugs corpus is not there ({CORPUS})")
 
 
 def _gr1(spec_ast, defines=None):
@@ -320,7 +319,6 @@ def _fmt(path: str) -> str:
 _PLAIN = _rows()
 
 
-@needs_corpus
 @pytest.mark.parametrize("row", _PLAIN, ids=[r["path"] for r in _PLAIN])
 def test_corpus_round_trip_through_gr1_and_slugsin_keeps_slugs_verdicts(row):
     fmt = _fmt(row["path"])
@@ -331,7 +329,6 @@ def test_corpus_round_trip_through_gr1_and_slugsin_keeps_slugs_verdicts(row):
     assert got == want, f"{row['path']}: (forall-exists, forall-forall) {got}, Slugs {want}"
 
 
-@needs_corpus
 @pytest.mark.slow
 @pytest.mark.parametrize("row", _PLAIN, ids=[r["path"] for r in _PLAIN])
 def test_corpus_round_trip_through_gr1_and_structuredslugs_keeps_slugs_verdicts(row):
@@ -356,7 +353,6 @@ def _slugsin_files():
     return out
 
 
-@needs_corpus
 @pytest.mark.parametrize("path", _slugsin_files())
 def test_corpus_slugsin_to_gr1_is_the_same_game_on_the_values(path):
     text = (CORPUS / path).read_text(encoding="utf-8")

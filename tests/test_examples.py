@@ -26,14 +26,13 @@ compared, strongest first:
    `-D BL_INIT_LO=k -D BL_INIT_HI=k`, which is checked), and by compiling each
    k afresh (a subset by default, all k under `-m slow`).
 4. When the author's own compiled `delivery.slugsin` (Slugs' StructuredSlugsParser
-   output) is available in the shared corpus, the literal transcription compiles
+   output) is in tests/corpus/slugs, the literal transcription compiles
    to exactly the BDDs of its sections: the transcription, and specc's exact
    integer arithmetic, agree with Slugs on this file.
 """
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -44,14 +43,13 @@ from specc.cli import main as cli_main
 from specc.compiler import compile_text, make_backend
 from specc.synth import check_initial, solve
 
+from corpora import SLUGS
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 HSR = EXAMPLES / "hsr_delivery.gr1"
 LITERAL = ROOT / "tests" / "data" / "hsr_delivery_slugs_literal.gr1"
-SLUGSIN = Path(os.environ.get(
-    "SPECC_HSR_SLUGSIN",
-    ROOT.parent / "shared" / "corpus" / "slugs" / "rschloss123-reactive_syntheis"
-    / "hri_reactive_synthesis" / "delivery.slugsin"))
+SLUGSIN = SLUGS / "rschloss123-reactive_syntheis" / "hri_reactive_synthesis" / "delivery.slugsin"
 
 # idiomatic name -> the author's name
 HSR_MAP = {
@@ -116,7 +114,7 @@ def test_literal_cli_default_is_realizable(capsys):
 
 def test_hsr_initial_semantics_as_slugs():
     # Slugs on the author's file: realizable by default, unrealizable with
-    # --sysInitRoboticsSemantics (shared/corpus/slugs/verdicts.tsv)
+    # --sysInitRoboticsSemantics (tests/corpus/slugs/verdicts.tsv)
     for path in (HSR, LITERAL):
         assert _realizable(_text(path)) is True
         assert _realizable(_text(path), init="robotics") is False
@@ -340,7 +338,6 @@ def _slugsin_formula(line: str, bdd):
     return u
 
 
-@pytest.mark.skipif(not SLUGSIN.is_file(), reason="the shared Slugs corpus is not available")
 def test_literal_is_the_authors_compiled_slugsin():
     g = compile_text(_text(LITERAL), check_ranges=False)  # BL_init 9..26, as in the file
     b = g.bdd

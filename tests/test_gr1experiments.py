@@ -1,6 +1,6 @@
 """The AMBA (synt15, jcss12) and GenBuf (genbuf) benchmark families of gr1experiments.
 
-`../shared/corpus/gr1experiments/` holds them in slugsin, unchanged; every instance is
+`tests/corpus/gr1experiments/` holds them in slugsin, unchanged; every instance is
 realizable under Slugs' default reading (its README, with Slugs' times).  The small
 instances run in the default test run (each well under 5 s), all the others in the slow
 run (`pytest -m slow`), except the 22 that need more than two minutes each (as they do,
@@ -18,8 +18,10 @@ import pytest
 
 from specc.cli import main
 
+from corpora import GR1EXPERIMENTS
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-GR1X = ROOT.parent / "shared" / "corpus" / "gr1experiments"
+GR1X = GR1EXPERIMENTS
 SMALL = {"synt15_2", "synt15_4", "genbuf_3", "genbuf_5", "jcss12_2"}
 # more than 120 s each with specc (bench/corpus.py, 2 cores)
 HUGE = {"synt15_128", "synt15_160", "genbuf_50", "genbuf_65", "genbuf_80", "genbuf_100"} | {
@@ -28,8 +30,6 @@ _ALL = os.environ.get("SPECC_GR1X_ALL") == "1"
 
 
 def _instances():
-    if not GR1X.exists():
-        return []
     files = sorted(GR1X.glob("*/*.slugsin"),
                    key=lambda p: (p.parent.name, int(re.search(r"_(\d+)\.", p.name).group(1))))
     out = []
@@ -41,7 +41,6 @@ def _instances():
     return out
 
 
-@pytest.mark.skipif(not GR1X.exists(), reason=f"the gr1experiments corpus is not there ({GR1X})")
 def test_small_instances_are_in_the_default_run():
     names = {p.stem for p in GR1X.glob("*/*.slugsin")}
     assert SMALL <= names and {n.split("_")[0] for n in SMALL} == {"synt15", "jcss12", "genbuf"}

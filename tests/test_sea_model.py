@@ -18,7 +18,9 @@ from specc.planners.sea import (ModelError, PlannerError, build_model, continuou
                                 linearize)
 from specc.planners.sea.draco import DRACO_ACTUATOR
 
-CORPUS = pathlib.Path(__file__).resolve().parents[2] / "shared" / "corpus" / "sea"
+from corpora import SEA
+
+CORPUS = SEA
 
 
 @pytest.fixture(scope="module")

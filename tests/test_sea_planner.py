@@ -17,7 +17,9 @@ from specc.planners.sea import (InfeasibleError, ModelError, Task, draco_leg, pl
 from specc.planners.sea import lp as lpmod
 from specc.planners.sea import slp as slpmod
 
-CORPUS = pathlib.Path(__file__).resolve().parents[2] / "shared" / "corpus" / "sea"
+from corpora import SEA
+
+CORPUS = SEA
 
 
 def _csv(name):

@@ -28,13 +28,11 @@ from specc.lang.slugs.slugsin import read_slugsin
 from specc.lang.slugs.structuredslugs import read_structuredslugs
 from specc.synth import solve
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-CORPUS = ROOT.parent / "shared" / "corpus" / "slugs"
-THESIS = CORPUS / "rschloss123-reactive_syntheis" / "hri_reactive_synthesis" / "delivery.structuredslugs"
+from corpora import SLUGS
 
-needs_corpus = pytest.mark.skipif(
-    not (CORPUS / "verdicts.tsv").exists(),
-    reason=f"the Slugs corpus is not there ({CORPUS}: the shared/ folder beside the repository)")
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CORPUS = SLUGS
+THESIS = CORPUS / "rschloss123-reactive_syntheis" / "hri_reactive_synthesis" / "delivery.structuredslugs"
 
 
 # ---- helpers -----------------------------------------------------------------------
@@ -496,7 +494,6 @@ def test_structured_line_starting_with_a_bracket_is_a_section_header():
     at(e, 5, 1)
 
 
-@needs_corpus
 @pytest.mark.parametrize("name, compiled", [
     ("hri_reactive_synthesis/delivery", "hri_reactive_synthesis/delivery"),
     ("hri_reactive_synthesis/obstacle_example", "hri_reactive_synthesis/obstacle_example"),
@@ -555,12 +552,10 @@ _OTHER = [r for r in _ROWS if r not in _PLAIN and r["slugs_verdict"] != "timeout
 _TIMEOUT = [r for r in _ROWS if r["slugs_verdict"] == "timeout"]
 
 
-@needs_corpus
 def test_corpus_is_there():
     assert len(_ROWS) == 49 and len(_PLAIN) == 46
 
 
-@needs_corpus
 @pytest.mark.parametrize("row", _PLAIN, ids=[r["path"] for r in _PLAIN])
 @pytest.mark.parametrize("init, column", [("forall-exists", "slugs_verdict"),
                                           ("forall-forall", "slugs_robotics_verdict")])
@@ -571,7 +566,6 @@ def test_corpus_verdicts(row, init, column, capsys):
     assert got == row[column], f"{row['path']} under {init}: specc {got}, Slugs {row[column]}"
 
 
-@needs_corpus
 @pytest.mark.parametrize("row", _OTHER, ids=[r["path"] for r in _OTHER])
 def test_corpus_files_slugs_rejects_get_a_clear_error(row, capsys):
     code, out, err = _check(row["path"], "forall-exists", capsys)
@@ -582,7 +576,6 @@ def test_corpus_files_slugs_rejects_get_a_clear_error(row, capsys):
     assert "Traceback" not in err
 
 
-@needs_corpus
 @pytest.mark.slow
 @pytest.mark.parametrize("row", _TIMEOUT, ids=[r["path"] for r in _TIMEOUT])
 @pytest.mark.parametrize("init", ["forall-exists", "forall-forall"])
@@ -597,13 +590,11 @@ def test_corpus_timeout_rows(row, init, capsys):
 _RANGE = "workload >= 9 && workload <= 26"
 
 
-@needs_corpus
 def test_thesis_delivery_as_given():
     spec = parse_structuredslugs(THESIS.read_text(encoding="utf-8"), str(THESIS))
     assert verdict(spec)
 
 
-@needs_corpus
 @pytest.mark.parametrize("workload, realizable", [(8, False), (9, True), (26, True), (27, False)])
 def test_thesis_delivery_initial_workload(workload, realizable, tmp_path, capsys):
     text = THESIS.read_text(encoding="utf-8")

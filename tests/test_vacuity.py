@@ -20,10 +20,11 @@ from specc.lang import parse
 from specc.lang.formats import parse_as
 from specc.synth import solve, vacuity
 
+from corpora import SLUGS
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-CORPUS = ROOT.parent / "shared" / "corpus" / "slugs"
+CORPUS = SLUGS
 THESIS = CORPUS / "rschloss123-reactive_syntheis" / "hri_reactive_synthesis" / "delivery.structuredslugs"
-needs_corpus = pytest.mark.skipif(not THESIS.exists(), reason=f"the Slugs corpus is not there ({CORPUS})")
 
 
 def _vac(spec, init="forall-exists"):
@@ -89,7 +90,6 @@ def test_minimal_blocking_set_when_no_constraint_blocks_alone():
     assert ok and sorted(n for n, _l in v.blocking) == ["one", "two"]
 
 
-@needs_corpus
 def test_thesis_at_workload_zero_is_vacuous_and_says_why(tmp_path, capsys):
     text = THESIS.read_text(encoding="utf-8")
     variant = tmp_path / "delivery_0.structuredslugs"
@@ -108,7 +108,6 @@ def test_thesis_at_workload_zero_is_vacuous_and_says_why(tmp_path, capsys):
     assert "REALIZABLE (vacuously" in capsys.readouterr().out
 
 
-@needs_corpus
 def test_thesis_as_given_has_initial_inputs_its_own_assumptions_rule_out():
     # ENV_TRANS line 92 (`r_state = 1 || ... -> complete_dropoff_tries = 0 & ...`) is
     # unprimed, ENV_INIT leaves the tries free and SYS_INIT fixes r_state = 1: for the
