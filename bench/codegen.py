@@ -86,8 +86,8 @@ def record_trace(game, machine, calls: int, seed: int, episode: int = 500):
     def key(d):
         return tuple(d[n] for n in names)
 
-    live_init = {key(machine.nodes[n]["state"]) for n in machine
-                 if machine.nodes[n].get("initial") and machine.out_degree(n) > 0}
+    live_init = {key(s.values) for s, ts in zip(machine.states, machine.transitions)
+                 if s.initial and ts}
     starts = ctl.initial_inputs()
     if not starts:
         return []
@@ -104,8 +104,8 @@ def record_trace(game, machine, calls: int, seed: int, episode: int = 500):
             if not legal:
                 break
             node = ctl.node
-            alive = {key(machine.nodes[s]["state"]) for s in machine.successors(node)
-                     if machine.out_degree(s) > 0}
+            alive = {key(machine.states[s].values) for s in machine.successors(node)
+                     if machine.transitions[s]}
             x = rng.choice([d for d in legal if key(d) in alive] or legal)
             ctl.step(x)
             trace.append((False, x))
@@ -373,8 +373,8 @@ def measure(label: str, path: pathlib.Path, defines: dict, args, where: pathlib.
         best("min", t3 - t2)
         best("verify", t4 - t3)
         best("emit", t5 - t4)
-    row = {"label": label, **ph, "states": machine.number_of_nodes(),
-           "min_states": mini.number_of_nodes()}
+    row = {"label": label, **ph, "states": machine.size.states,
+           "min_states": mini.size.states}
 
     trace = record_trace(game, machine, args.calls, seed=1)
     if not trace:

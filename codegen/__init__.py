@@ -24,10 +24,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from specc.lang.errors import SpeccUsageError
 from specc.synth.contract import controller_schema, machine_schema, public_inputs
+from specc.synth.machine import Machine
 from specc.synth.strategy import SymbolicStrategy, explicit
 
 from .c import c_explicit, c_fields, c_symbolic
@@ -56,7 +55,7 @@ class Generated:
 
 
 def choose_form(strategy: SymbolicStrategy, form: str = "auto", *,
-                machine: nx.DiGraph | None = None, limit: int = AUTO_LIMIT) -> str:
+                machine: Machine | None = None, limit: int = AUTO_LIMIT) -> str:
     """Resolve `auto`: explicit iff at most `limit` reachable states (or a machine is given)."""
     if form not in FORMS:
         raise SpeccUsageError(f"unknown form {form!r}; choose one of: " + ", ".join(FORMS))
@@ -76,12 +75,12 @@ def _size(t: ExplicitTables) -> str:
 
 
 def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
-             machine: nx.DiGraph | None = None, prefix: str = "ctrl",
+             machine: Machine | None = None, prefix: str = "ctrl",
              base: str = "controller", auto_limit: int = AUTO_LIMIT) -> Generated:
     """Compile `strategy` into a controller for `target` ("python" or "c").
 
     `machine`: the explicit machine to tabulate (default `explicit(strategy)`;
-    a minimised machine with the same node attributes works too).  For C,
+    a minimised one from `minimize` works too).  For C,
     `prefix` names the API (`ctrl_reset`, `ctrl_state_t`, ...) and `base` is the
     file name (without suffix) the source includes the header by."""
     if target not in TARGETS:
@@ -94,8 +93,7 @@ def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
         if machine is None:
             machine = explicit(strategy)
         t = explicit_tables(machine, machine_schema(strategy.game, machine))
-        m = meta(strategy, "explicit", _size(t) + (", minimised" if machine.graph.get("minimized")
-                                                    else ""))
+        m = meta(strategy, "explicit", _size(t) + (", minimised" if machine.minimized else ""))
         stats = {"states": t.n_nodes, "transitions": t.n_trans, "dead_ends": t.dead_ends}
         if target == "python":
             return Generated({".py": python_explicit(t, m)}, form, target, stats)

@@ -75,8 +75,8 @@ def _struct(fields) -> type:
 class CController:
     """The controller API over a compiled C controller (see the module docstring)."""
 
-    def __init__(self, lib: str | ctypes.CDLL, prefix: str, schema: dict):
-        self.lib = ctypes.CDLL(lib) if isinstance(lib, (str, os.PathLike)) else lib
+    def __init__(self, lib: str | os.PathLike[str] | ctypes.CDLL, prefix: str, schema: dict):
+        self.lib = lib if isinstance(lib, ctypes.CDLL) else ctypes.CDLL(os.fspath(lib))
         self.schema = schema
         self.prefix = prefix
         self.ins, self.outs = c_fields(schema, prefix)
@@ -115,7 +115,7 @@ class CController:
             raise AssumptionViolation("C: CTRL_ERR_ASSUMPTION", dict(inputs))
         if rc == 2:
             raise NotResetError("C: CTRL_ERR_NOT_RESET")
-        if rc != 0:
+        if rc != 0 or out is None:  # (status 0 comes with the outputs)
             raise ControllerError(f"C: status {rc}")
         return out
 

@@ -28,12 +28,13 @@ from __future__ import annotations
 import shutil
 import subprocess
 from collections import defaultdict
+from typing import Mapping, Sequence
 
 import graphviz
-import networkx as nx
 
 from specc.lang.errors import SpeccError
 from specc.compiler import Game, Variable
+from specc.synth.machine import Machine, as_machine
 
 from .slugs_json import stamp
 
@@ -57,7 +58,7 @@ def _literal(var: Variable, value) -> str:
     return f"{var.name}={value}"
 
 
-def _valuation(variables: list[Variable], values: dict) -> str:
+def _valuation(variables: list[Variable], values: Mapping) -> str:
     return " ".join(_literal(v, values[v.name]) for v in variables) or "*"
 
 
@@ -102,7 +103,7 @@ def _cube_text(variables: list[Variable], cube: tuple) -> str:
     return " ".join(parts) or "*"
 
 
-def _inputs_text(shown: list[Variable], dicts: list[dict]) -> str:
+def _inputs_text(shown: list[Variable], dicts: Sequence[Mapping]) -> str:
     keys = sorted({tuple(d[v.name] for v in shown) for d in dicts}, key=_order)
     if len(keys) == 1:
         return _valuation(shown, dict(zip([v.name for v in shown], keys[0])))
@@ -116,63 +117,62 @@ def _stamp(game: Game) -> str:
             f"consts {consts})")
 
 
-def to_dot(machine: nx.DiGraph, game: Game, *, group_by: str | None = None,
+def to_dot(machine: Machine, game: Game, *, group_by: str | None = None,
            max_nodes: int = 200, show_monitors: bool = False) -> str:
     """The DOT source of the strategy `machine` (from `explicit` or `minimize`)."""
-    if "inputs" not in machine.graph:
-        raise TypeError("not a strategy machine (build it with specc.synth.strategy.explicit)")
-    minimized = bool(machine.graph.get("minimized"))
+    machine = as_machine(machine)
+    minimized = machine.minimized
 
     def shown(names):
         vs = [game.var(n) for n in names]
         return [v for v in vs if show_monitors or not v.name.startswith("__")]
 
-    inputs, outputs = shown(machine.graph["inputs"]), shown(machine.graph["outputs"])
-    if group_by is not None or machine.number_of_nodes() > max_nodes:
-        return _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized)
+    inputs, outputs = shown(machine.inputs), shown(machine.outputs)
+    if group_by is not None or len(machine.states) > max_nodes:
+        return _summary(machine, game, inputs, outputs, group_by, max_nodes)
     dot = graphviz.Digraph("strategy", comment=_stamp(game),
                            graph_attr={"rankdir": "LR"},
                            node_attr={"shape": "box", "fontname": "monospace"},
                            edge_attr={"fontname": "monospace"})
     dot.node("reset", shape="point")
-    for n in sorted(machine.nodes):
-        d = machine.nodes[n]
-        goals = d.get("goals", [d.get("goal", 0)])
+    for n, d in enumerate(machine.states):
+        goals = d.goals
         lines = [f"{n} · goal{'s' if len(goals) > 1 else ''} {','.join(map(str, goals))}"]
         if not minimized:
-            lines.append(_valuation(inputs, d["state"]))
-        lines.append(_valuation(outputs, d["state"]))
-        dot.node(str(n), NL.join(lines), peripheries="2" if d.get("initial") else "1")
-    for n in sorted(machine.nodes):
-        d = machine.nodes[n]
-        answer = _valuation(outputs, d["state"])
+            lines.append(_valuation(inputs, d.values))
+        lines.append(_valuation(outputs, d.values))
+        dot.node(str(n), NL.join(lines), peripheries="2" if d.initial else "1")
+    for n, d in enumerate(machine.states):
+        answer = _valuation(outputs, d.values)
         if minimized:
-            if d.get("initial_inputs"):
-                dot.edge("reset", str(n), f"{_inputs_text(inputs, d['initial_inputs'])} / {answer}")
-        elif d.get("initial"):
-            dot.edge("reset", str(n), f"{_valuation(inputs, d['state'])} / {answer}")
-    for u in sorted(machine.nodes):
-        for v in sorted(machine.successors(u)):
-            target = machine.nodes[v]["state"]
+            if d.initial_inputs:
+                dot.edge("reset", str(n), f"{_inputs_text(inputs, d.initial_inputs)} / {answer}")
+        elif d.initial:
+            dot.edge("reset", str(n), f"{_valuation(inputs, d.values)} / {answer}")
+    for u, ts in enumerate(machine.transitions):
+        for t in sorted(ts, key=lambda t: t.target):
+            target = machine.states[t.target].values
             if minimized:
-                ins = _inputs_text(inputs, machine.edges[u, v]["inputs"])
+                ins = _inputs_text(inputs, t.inputs)
             else:
                 ins = _valuation(inputs, target)
-            dot.edge(str(u), str(v), f"{ins} / {_valuation(outputs, target)}")
+            dot.edge(str(u), str(t.target), f"{ins} / {_valuation(outputs, target)}")
     return dot.source
 
 
-def _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized) -> str:
+def _summary(machine: Machine, game, inputs, outputs, group_by, max_nodes) -> str:
+    minimized = machine.minimized
     available = outputs if minimized else inputs + outputs
     names = [v.name for v in available]
+    states = machine.states
     if group_by is None:
         best = None
         for v in available:
-            k = len({machine.nodes[n]["state"][v.name] for n in machine})
+            k = len({s.values[v.name] for s in states})
             if k <= max_nodes and (best is None or k > best[0]):
                 best = (k, v)
         if best is None:
-            raise ValueError(f"the machine has {machine.number_of_nodes()} nodes, more than "
+            raise ValueError(f"the machine has {len(states)} nodes, more than "
                              f"max_nodes={max_nodes}, and no variable groups them into at most "
                              f"{max_nodes} boxes")
         var = best[1]
@@ -184,31 +184,31 @@ def _summary(machine, game, inputs, outputs, group_by, max_nodes, minimized) -> 
         var = game.var(group_by)
     dom = var.domain()
     rank = {x: i for i, x in enumerate(dom)}
-    group = {n: machine.nodes[n]["state"][var.name] for n in machine}
+    group = [s.values[var.name] for s in states]
     count: dict = defaultdict(int)
     initial: dict = defaultdict(int)
-    for n in machine:
+    for n, d in enumerate(states):
         count[group[n]] += 1
-        d = machine.nodes[n]
-        resets = len(d.get("initial_inputs", ())) if minimized else int(bool(d.get("initial")))
+        resets = len(d.initial_inputs) if minimized else int(d.initial)
         if resets:
             initial[group[n]] += resets
     moves: dict = defaultdict(int)
-    for u, v, d in machine.edges(data=True):
-        moves[group[u], group[v]] += len(d["inputs"]) if minimized else 1
+    for u, ts in enumerate(machine.transitions):
+        for t in ts:
+            moves[group[u], group[t.target]] += len(t.inputs) if minimized else 1
     kind = "minimised machine" if minimized else "machine"
     dot = graphviz.Digraph("strategy", comment=_stamp(game),
                            graph_attr={"rankdir": "LR",
-                                       "label": f"{kind} of {machine.number_of_nodes()} nodes, "
+                                       "label": f"{kind} of {len(states)} nodes, "
                                                 f"grouped by {var.name}"},
                            node_attr={"shape": "box", "fontname": "monospace"},
                            edge_attr={"fontname": "monospace"})
     dot.node("reset", shape="point")
-    for x in sorted(count, key=rank.get):
+    for x in sorted(count, key=rank.__getitem__):
         nodes = "node" if count[x] == 1 else "nodes"
         dot.node(f"g{rank[x]}", f"{_literal(var, x)}{NL}{count[x]} {nodes}",
                  peripheries="2" if x in initial else "1")
-    for x in sorted(initial, key=rank.get):
+    for x in sorted(initial, key=rank.__getitem__):
         k = initial[x]
         dot.edge("reset", f"g{rank[x]}", f"{k} reset" + ("" if k == 1 else "s"))
     for (x, y) in sorted(moves, key=lambda p: (rank[p[0]], rank[p[1]])):

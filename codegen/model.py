@@ -29,10 +29,10 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 from dataclasses import dataclass, field
-
-import networkx as nx
+from typing import Mapping
 
 from specc.synth.contract import controller_schema, hidden_bits, public_inputs, value_code
+from specc.synth.machine import Machine
 from specc.synth.strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["Meta", "meta", "ExplicitTables", "explicit_tables", "SymbolicProgram",
@@ -123,17 +123,11 @@ class ExplicitTables:
     def n_trans(self) -> int:
         return len(self.trans_key)
 
-    def input_code(self, values: dict) -> int:
-        code = 0
-        for e, off in zip(self.schema["inputs"], self.in_offsets):
-            code |= value_code(e, values[e["name"]]) << off
-        return code
 
-
-def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
-    """Tables of an explicit machine: from `explicit` (a node holds the inputs that
-    lead to it) or from `minimize` (an edge lists the inputs that take it).  `schema`
-    is `machine_schema(game, machine)`."""
+def explicit_tables(machine: Machine, schema: dict) -> ExplicitTables:
+    """Tables of an explicit machine: from `explicit` (a state holds the inputs that
+    lead to it) or from `minimize` (a transition lists the inputs that take it).
+    `schema` is `machine_schema(game, machine)`."""
     ins = schema["inputs"]
     offsets, off = [], 0
     for e in ins:
@@ -141,45 +135,34 @@ def explicit_tables(machine: nx.DiGraph, schema: dict) -> ExplicitTables:
         off += _width(e)
     outs = [e["name"] for e in schema["outputs"]]
     internal = [e["name"] for e in schema["internal"]]
-    nodes = sorted(machine.nodes)
-    if nodes != list(range(len(nodes))):
-        raise ValueError("the machine's nodes must be 0, 1, ..., n-1")
+    nodes = range(len(machine.states))
 
-    def code_of(state: dict) -> int:
+    def code_of(state: Mapping) -> int:
         c = 0
         for e, o in zip(ins, offsets):
             c |= value_code(e, state[e["name"]]) << o
         return c
 
-    minimized = bool(machine.graph.get("minimized"))
     node_out, node_int, start, keys, succ = [], [], [0], [], []
     init: dict[int, int] = {}
-    for x, n in machine.graph.get("reset", ()) if minimized else ():
-        if x in machine.nodes[n].get("initial_inputs", ()):  # where reset starts
-            init.setdefault(code_of(x), n)
+    for x, n in machine.resets():  # the state reset starts in comes first
+        init.setdefault(code_of(x), n)
     for n in nodes:
-        data = machine.nodes[n]
-        st = data["state"]
+        data = machine.states[n]
+        st = data.values
         node_out.append(tuple(st[v] for v in outs))
-        node_int.append(tuple(data.get("goal", 0) if v == MEMORY else st[v] for v in internal))
-        if data.get("initial"):
-            for x in (data["initial_inputs"] if minimized else [st]):
-                init.setdefault(code_of(x), n)
+        node_int.append(tuple(data.goal if v == MEMORY else st[v] for v in internal))
         row: dict[int, int] = {}
-        for s in sorted(machine.successors(n)):
-            if minimized:  # the edge lists the inputs that take it
-                codes = [code_of(x) for x in machine.edges[n, s]["inputs"]]
-            else:  # the successor holds the inputs that lead to it
-                codes = [code_of(machine.nodes[s]["state"])]
-            for c in codes:
-                if row.setdefault(c, s) != s:
-                    raise ValueError(f"state {n} has two moves on one input: the machine is not "
-                                     "deterministic in the inputs a controller reads")
+        for x, s in sorted(machine.moves(n), key=lambda move: move[1]):
+            c = code_of(x)
+            if row.setdefault(c, s) != s:
+                raise ValueError(f"state {n} has two moves on one input: the machine is not "
+                                 "deterministic in the inputs a controller reads")
         for k in sorted(row):
             keys.append(k)
             succ.append(row[k])
         start.append(len(keys))
-    dead = len(machine.graph.get("dead_ends", ()))
+    dead = len(machine.dead_ends)
     return ExplicitTables(schema, offsets, off, node_out, node_int, start, keys, succ,
                           sorted(init), [init[k] for k in sorted(init)], dead)
 
@@ -303,7 +286,8 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
     schema = controller_schema(g, mem if mem.nbits else None)
     cur_vars = list(g.variables) + ([mem] if mem.nbits else [])
     env_vars = public_inputs(g)
-    bit_names, cur_layout = [], {}
+    bit_names: list[str] = []
+    cur_layout: dict[str, tuple[int, int]] = {}
     for v in cur_vars:
         cur_layout[v.name] = (len(bit_names), v.nbits)
         bit_names += v.bits

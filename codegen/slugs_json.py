@@ -33,18 +33,17 @@ more top-level key that Slugs' readers ignore: `"specc": {"consts", "initial",
 the SHA-256 of the spec's text, its file name, specc's version; no time).  A minimised machine (`specc.synth.minimize`) has
 no inputs in its nodes; it is written unfolded, one Slugs node per (class, last
 inputs) pair, which is what a Slugs reader expects; `rank` is then the least goal
-among the merged nodes.  `from_slugs_json` reads the layout back.
+among the merged nodes.  `from_slugs_json` reads the layout back into a `Machine`.
 """
 from __future__ import annotations
 
 import hashlib
 import importlib.metadata
 import json
-from collections import deque
-
-import networkx as nx
 
 from specc.compiler import Game, Variable
+from specc.synth.initial import InitSemantics
+from specc.synth.machine import Machine, State, Transition, as_machine, breadth_first
 
 __all__ = ["to_slugs_json", "from_slugs_json", "slugs_bit_names", "spec_digest", "stamp"]
 
@@ -92,56 +91,48 @@ def _order(key: tuple) -> tuple:
     return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
 
 
-def _unfold(machine: nx.DiGraph) -> tuple[list[dict], list[int], list[list[int]], list[int]]:
+def _unfold(machine: Machine) -> tuple[list[dict], list[int], list[list[int]], list[int]]:
     """Slugs nodes of a minimised machine: (class, last inputs), breadth-first from the reset.
 
     Returns the states (inputs and outputs), ranks, successor lists and initial ids.
     """
-    inputs = machine.graph["inputs"]
+    inputs = machine.inputs
 
     def key(d):
         return tuple(d[i] for i in inputs)
 
-    starts = sorted(((key(d), c) for c in machine for d in machine.nodes[c]["initial_inputs"]),
+    starts = sorted(((key(d), c) for c, s in enumerate(machine.states) for d in s.initial_inputs),
                     key=lambda s: (_order(s[0]), s[1]))
-    ids: dict = {}
-    queue: deque = deque()
 
-    def visit(pair):
-        if pair not in ids:
-            ids[pair] = len(ids)
-            queue.append(pair)
-        return ids[pair]
+    def moves(pair):
+        c, _k = pair
+        return [(t, kk) for kk, t in sorted(((key(d), t.target) for t in machine.transitions[c]
+                                             for d in t.inputs), key=lambda m: _order(m[0]))]
 
-    initial = [visit((c, k)) for k, c in starts]
+    ids = breadth_first(((c, k) for k, c in starts), moves)
+    initial = [ids[c, k] for k, c in starts]
     states, ranks, trans = [], [], []
-    while queue:
-        c, k = queue.popleft()
-        node = machine.nodes[c]
-        states.append({**dict(zip(inputs, k)), **node["state"]})
-        ranks.append(node.get("goal", 0))
-        moves = sorted(((key(d), t) for t in machine.successors(c)
-                        for d in machine.edges[c, t]["inputs"]), key=lambda m: _order(m[0]))
-        trans.append([visit((t, kk)) for kk, t in moves])
+    for c, k in ids:  # in number order
+        node = machine.states[c]
+        states.append({**dict(zip(inputs, k)), **node.values})
+        ranks.append(node.goal)
+        trans.append([ids[p] for p in moves((c, k))])
     return states, ranks, trans, initial
 
 
-def to_slugs_json(machine: nx.DiGraph, game: Game) -> str:
+def to_slugs_json(machine: Machine, game: Game) -> str:
     """The strategy `machine` (from `explicit` or `minimize`) in Slugs' JSON layout."""
-    if "inputs" not in machine.graph:
-        raise TypeError("not a strategy machine (build it with specc.synth.strategy.explicit)")
-    names = list(machine.graph["inputs"]) + list(machine.graph["outputs"])
+    machine = as_machine(machine)
+    names = list(machine.inputs) + list(machine.outputs)
     variables = [game.var(n) for n in names]
-    if machine.graph.get("minimized"):
+    if machine.minimized:
         states, ranks, trans, initial = _unfold(machine)
     else:
-        order = sorted(machine.nodes)
-        if order != list(range(len(order))):
-            raise ValueError("the machine's nodes are not numbered 0, 1, ...")
-        states = [machine.nodes[n]["state"] for n in order]
-        ranks = [machine.nodes[n].get("goal", 0) for n in order]
+        order = range(len(machine.states))
+        states = [dict(machine.states[n].values) for n in order]
+        ranks = [machine.states[n].goal for n in order]
         trans = [sorted(machine.successors(n)) for n in order]
-        initial = [n for n in order if machine.nodes[n].get("initial")]
+        initial = [n for n in order if machine.states[n].initial]
     bit_names = [b for v in variables for b in slugs_bit_names(v)]
     meta = {**stamp(game), "initial": initial}
     out = ['{"version": 0,\n "slugs": "0.0.1",\n "specc": ', json.dumps(meta, sort_keys=True),
@@ -181,17 +172,20 @@ def _decode_names(names: list[str]) -> list[tuple[str, str, int, int]]:
     return out
 
 
-def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
-    """Read Slugs' explicit-strategy JSON into a `DiGraph`.
+def from_slugs_json(text: str, game: Game | None = None, *,
+                    init: InitSemantics | str | None = None) -> Machine:
+    """Read Slugs' explicit-strategy JSON into a `Machine` of the explicit form.
 
-    Nodes are the integer ids with attributes `rank` (also as `goal`), `bits`
-    (Slugs name -> 0/1) and `state` (variable -> value: Booleans from plain names,
-    integers from `x@...` bits).  With `game`, values are typed as the spec declares
-    them (enumeration names, Booleans) and one-value variables, which have no bits,
-    are filled in, and the graph gets `inputs` and `outputs` like a machine from
-    `explicit` (so `minimize`, `check_equivalent` and `to_dot` take it).  `initial`
-    comes from specc's `"specc"` key (Slugs' own files have none: every node is then
-    not initial).
+    States are the node ids (which must be 0, 1, ..., n-1, as Slugs numbers them),
+    each with its `rank` as the goal and its `values` (variable -> value: Booleans
+    from plain names, integers from `x@...` bits).  With `game`, values are typed as
+    the spec declares them (enumeration names, Booleans), one-value variables, which
+    have no bits, are filled in, and the machine knows its inputs and outputs like
+    one from `explicit` (so `minimize`, `check_equivalent` and `to_dot` take it);
+    without it, the inputs and outputs are unknown (empty).  `initial` comes from
+    specc's `"specc"` key (Slugs' own files have none: no state is then initial).
+    The file does not say which initial-condition reading the strategy was solved
+    for: pass it as `init` if you know it (`verify.check` needs it).
     """
     doc = json.loads(text)
     for k in ("variables", "nodes"):
@@ -201,9 +195,9 @@ def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
     decoded = _decode_names(names)
     meta = doc.get("specc", {})
     initial = set(meta.get("initial", ()))
-    g = nx.DiGraph(version=doc.get("version"), slugs=doc.get("slugs"), specc=meta,
-                   variables=names)
-    for sid in sorted(doc["nodes"], key=int):
+    ids = sorted(doc["nodes"], key=int)
+    states = []
+    for sid in ids:
         node = doc["nodes"][sid]
         bits = node["state"]
         if len(bits) != len(names):
@@ -216,21 +210,29 @@ def from_slugs_json(text: str, game: Game | None = None) -> nx.DiGraph:
                 state[var] = state.get(var, lo) + (int(bit) << i)
         if game is not None:
             state = _typed(game, state)
-        n = int(sid)
-        g.add_node(n, rank=node["rank"], goal=node["rank"], bits=dict(zip(names, bits)),
-                   state=state, initial=n in initial)
-    for sid, node in doc["nodes"].items():
-        for t in node["trans"]:
+        states.append(State(state, (node["rank"],), int(sid) in initial))
+    if [int(sid) for sid in ids] != list(range(len(ids))):
+        raise ValueError("not a Slugs explicit strategy: the node ids are not 0, 1, ..., n-1")
+    trans: list[tuple[Transition, ...]] = []
+    for sid in ids:
+        targets: dict[int, None] = {}  # each once, in the file's order
+        for t in doc["nodes"][sid]["trans"]:
             if str(t) not in doc["nodes"]:
                 raise ValueError(f"node {sid} moves to {t}, which is not a node")
-            g.add_edge(int(sid), int(t))
+            targets.setdefault(int(t))
+        trans.append(tuple(Transition(t) for t in targets))
+    present = list(dict.fromkeys(var for var, _k, _lo, _i in decoded))
+    inputs: tuple[str, ...] = ()
+    outputs: tuple[str, ...] = ()
     if game is not None:
-        present = {var for var, _k, _lo, _i in decoded} | {v.name for v in game.variables
-                                                             if v.nbits == 0}
-        for owner, key in (("env", "inputs"), ("sys", "outputs")):
-            g.graph[key] = [v.name for v in game.variables if v.owner == owner and v.name in present]
-        g.graph["dead_ends"] = [n for n in g if g.out_degree(n) == 0]
-    return g
+        known = set(present) | {v.name for v in game.variables if v.nbits == 0}
+        present = [v.name for v in game.variables if v.name in known]
+        inputs = tuple(v.name for v in game.variables if v.owner == "env" and v.name in known)
+        outputs = tuple(v.name for v in game.variables if v.owner == "sys" and v.name in known)
+    return Machine(spec=game.spec.file if game is not None else str(meta.get("spec", "")),
+                   init=None if init is None else InitSemantics.parse(init),
+                   variables=tuple(present), inputs=inputs, outputs=outputs,
+                   states=tuple(states), transitions=tuple(trans))
 
 
 def _typed(game: Game, state: dict) -> dict:

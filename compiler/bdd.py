@@ -25,6 +25,7 @@ class BDDBackend(Protocol):
     name: str
     true: Node
     false: Node
+    bdd: Any  # the dd manager itself (dd.cudd.BDD, dd.autoref.BDD), for `let` on a cube
 
     def declare(self, names: Sequence[str]) -> None: ...
     def var(self, name: str) -> Node: ...

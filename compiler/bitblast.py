@@ -12,11 +12,12 @@ constraint, `Blaster.range_warnings` says so (see `check_ranges`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 from specc.lang.errors import Diagnostic
 
 from . import ir
-from .bdd import BDDBackend
+from .bdd import Node
 from .symbols import Variable
 
 __all__ = ["SymInt", "Blaster"]
@@ -28,8 +29,19 @@ class SymInt:
     bits: list  # BDD nodes, LSB first
 
 
+class BitOps(Protocol):
+    """What bit-blasting needs of a backend: a `BDDBackend`, or the Boolean circuit
+    the Slugs exporter builds (`export_slugs._Circuit`)."""
+
+    true: Node
+    false: Node
+
+    def var(self, name: str) -> Node: ...
+    def xor(self, u: Node, v: Node) -> Node: ...
+
+
 class Blaster:
-    def __init__(self, bdd: BDDBackend, variables: dict[str, Variable]):
+    def __init__(self, bdd: BitOps, variables: dict[str, Variable]):
         self.bdd = bdd
         self.vars = variables
         self._cache: dict = {}

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from specc.lang import ast as A
 from specc.lang.errors import (Diagnostic, Location, SpeccNameError, SpeccRangeError,
                                SpeccTypeError, SpeccUsageError)
+from specc.lang.printer import format_expr
 
 from . import ir
 from .symbols import Variable
@@ -94,7 +95,6 @@ class _Elaborator:
         # memory buffers nest defines that recall each other, and expanding them anew at
         # each use would take exponential time
         self.expanded: dict[tuple[str, bool], tuple] = {}
-        self.unnamed = 0
         self.current: A.Item | None = None  # the item being elaborated, for located errors
 
     # ---- errors -------------------------------------------------------------
@@ -237,7 +237,6 @@ class _Elaborator:
 
     def prop(self, p: A.Prop, scope, suffix: str) -> None:
         if p.name is None:
-            self.unnamed += 1
             name = f"{p.kind} at line {p.loc.line}{suffix}"
         else:
             name = p.name + suffix
@@ -280,7 +279,8 @@ class _Elaborator:
         sources = {src for _l, src, _f, _loc in edges}  # all within lo..hi (_ts_state)
         # name the first few dead states only: a state range like 0..1000000 must not be
         # walked state by state, nor flood the user with warnings
-        dead, v = [], lo
+        dead: list[int] = []
+        v = lo
         while v <= hi and len(dead) < _MAX_DEAD_SHOWN:
             if v not in sources:
                 dead.append(v)
@@ -305,7 +305,7 @@ class _Elaborator:
         if var.kind == "bool" and isinstance(e, A.BoolLit):
             return int(e.value)
         if var.kind == "enum":
-            raise SpeccTypeError(f"`{_text(e)}` is not a state of `{var.name}`; states: "
+            raise SpeccTypeError(f"`{format_expr(e)}` is not a state of `{var.name}`; states: "
                                  f"{', '.join(var.values)}", e.loc)
         v = self.const_int(e, scope)
         if not var.lo <= v <= var.hi:
@@ -354,14 +354,14 @@ class _Elaborator:
     def const_int(self, e: A.Expr, scope) -> int:
         node, typ = self.expr(e, scope, False)
         if not isinstance(node, ir.IConst):
-            raise SpeccTypeError(f"`{_text(e)}` must be a constant integer (numbers, constants, "
-                                 "bound variables of forall/exists)", e.loc)
+            raise SpeccTypeError(f"`{format_expr(e)}` must be a constant integer (numbers, "
+                                 "constants, bound variables of forall/exists)", e.loc)
         return node.value
 
     def _want(self, typ, want: str, e: A.Expr, what: str) -> None:
         if typ == want:
             return
-        raise SpeccTypeError(f"{what} must be {_typename(want)}, but `{_text(e)}` is "
+        raise SpeccTypeError(f"{what} must be {_typename(want)}, but `{format_expr(e)}` is "
                              f"{_typename(typ)}", e.loc)
 
     def expr(self, e: A.Expr, scope: dict, nxt: bool):
@@ -380,8 +380,8 @@ class _Elaborator:
             return node, typ
         s = ir.shift_next(node)
         if s is None:
-            raise SpeccTypeError(f"`{_text(e)}` already reads a next value; next(...) may look "
-                                 "at most one step ahead", e.loc)
+            raise SpeccTypeError(f"`{format_expr(e)}` already reads a next value; next(...) may "
+                                 "look at most one step ahead", e.loc)
         return s, typ
 
     def _e_Name(self, e, scope, nxt):
@@ -443,7 +443,7 @@ class _Elaborator:
         for ix, (lo, hi) in zip(chain, arr.dims):
             node, typ = self.expr(ix, scope, False)
             if not isinstance(node, ir.IConst) or typ != INT:
-                raise SpeccTypeError(f"array index `{_text(ix)}` must be a constant integer "
+                raise SpeccTypeError(f"array index `{format_expr(ix)}` must be a constant integer "
                                      "(a number, a constant, or a forall/exists variable)", ix.loc)
             if not lo <= node.value <= hi:
                 raise SpeccRangeError(f"index {node.value} is outside the range {lo}..{hi} of "
@@ -520,8 +520,8 @@ class _Elaborator:
                 return ir.mk_mul(l.value, r, e.loc)
             if isinstance(r, ir.IConst):
                 return ir.mk_mul(r.value, l, e.loc)
-            raise SpeccTypeError(f"`{_text(e)}` multiplies two variables; one side of `*` must "
-                                 "be a constant", e.loc)
+            raise SpeccTypeError(f"`{format_expr(e)}` multiplies two variables; one side of `*` "
+                                 "must be a constant", e.loc)
         if not (isinstance(l, ir.IConst) and isinstance(r, ir.IConst)):
             raise SpeccTypeError(f"`{op}` needs constant operands (it is compile-time arithmetic)",
                                  e.loc)
@@ -574,8 +574,8 @@ class _Elaborator:
                 and not (isinstance(l, ir.IConst) and isinstance(r, ir.IConst))):
             (a, b), (c, d) = ir.interval(l), ir.interval(r)
             self.warnings.append(Diagnostic(
-                f"`{_text(e)}` is always {'true' if res.value else 'false'}: the left side ranges "
-                f"over {a}..{b} and the right side over {c}..{d}", e.loc))
+                f"`{format_expr(e)}` is always {'true' if res.value else 'false'}: the left side "
+                f"ranges over {a}..{b} and the right side over {c}..{d}", e.loc))
         return res
 
     def _e_InRange(self, e, scope, nxt):
@@ -659,37 +659,6 @@ def _typename(t) -> str:
     if isinstance(t, tuple) and t[0] == "lit":
         return f"the enumeration value `{t[1]}`"
     return str(t)
-
-
-def _text(e: A.Expr) -> str:
-    """A short rendering of an AST expression for messages."""
-    if isinstance(e, A.Num):
-        return str(e.value)
-    if isinstance(e, A.BoolLit):
-        return "true" if e.value else "false"
-    if isinstance(e, A.Name):
-        return e.id
-    if isinstance(e, A.Member):
-        return f"{e.base}.{e.member}"
-    if isinstance(e, A.Index):
-        return f"{_text(e.base)}[{_text(e.index)}]"
-    if isinstance(e, A.Call):
-        return f"{e.name}({', '.join(_text(a) for a in e.args)})"
-    if isinstance(e, A.Next):
-        return f"next({_text(e.expr)})"
-    if isinstance(e, A.Unary):
-        return f"{e.op}{_text(e.expr)}"
-    if isinstance(e, (A.Binary, A.TemporalBinary)):
-        return f"{_text(e.left)} {e.op} {_text(e.right)}"
-    if isinstance(e, A.InRange):
-        return f"{_text(e.expr)} in {_text(e.lo)}..{_text(e.hi)}"
-    if isinstance(e, A.InSet):
-        return f"{_text(e.expr)} in {{{', '.join(_text(m) for m in e.members)}}}"
-    if isinstance(e, A.Temporal):
-        return f"{e.op} {_text(e.expr)}"
-    if isinstance(e, A.Quant):
-        return f"{e.kind} {e.var} in {_text(e.lo)}..{_text(e.hi)}: {_text(e.body)}"
-    return "?"
 
 
 def elaborate(spec: A.Spec, overrides: dict[str, int] | None = None) -> Model:

@@ -19,7 +19,7 @@ into codes; `decode` goes back.
 """
 from __future__ import annotations
 
-from typing import Callable, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from . import ir
 from .symbols import Variable
@@ -60,11 +60,12 @@ def _src(f, env: list) -> str:
                     "left after classification?)")
 
 
-def _closure(f) -> Callable[[Mapping, Mapping], object]:
-    """The same meaning as `_src`, as nested closures (no depth limit of the parser)."""
+def _closure(f) -> Callable[[Mapping, Mapping], int]:
+    """The same meaning as `_src`, as nested closures (no depth limit of the parser);
+    a closure returns a bool or an int (a bool is an int)."""
     if isinstance(f, ir.BConst):
-        v = f.value
-        return lambda c, n: v
+        b = f.value
+        return lambda c, n: b
     if isinstance(f, ir.IConst):
         v = f.value
         return lambda c, n: v
@@ -108,7 +109,7 @@ def compile_formula(f: ir.Formula, name: str = "formula") -> Evaluator:
     except (RecursionError, SyntaxError, MemoryError):  # too deep for Python's parser
         g = _closure(f)
         return lambda c, n: bool(g(c, n))
-    ns = {f"_k{i}": k for i, k in enumerate(env)}
+    ns: dict[str, Any] = {f"_k{i}": k for i, k in enumerate(env)}
     exec(code, ns)  # noqa: S102 - the source is generated from the IR above, never user text
     return ns["_f"]
 

@@ -41,10 +41,12 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import re
+from collections import Counter
 from dataclasses import dataclass
 
 from specc.lang.errors import Location
 from specc.lang.errors import SpeccUnsupportedError
+from specc.lang.walk import fold, postorder
 
 from . import ir
 from .bitblast import Blaster
@@ -158,24 +160,16 @@ class _Circuit:
         t, f = self.true, self.false
         if a.serial > b.serial:
             a, b = b, a
-        if op == "&":
-            if a is f or b is f:
-                return f
-            if a is t:
+        if op in ("&", "|"):  # duals: `|` is `&` with the constants swapped
+            zero, one = (f, t) if op == "&" else (t, f)  # (absorbing, neutral)
+            if a is zero or b is zero:
+                return zero
+            if a is one:
                 return b
-            if b is t or a is b:
+            if b is one or a is b:
                 return a
             if (a.op == "!" and a.args[0] is b) or (b.op == "!" and b.args[0] is a):
-                return f
-        elif op == "|":
-            if a is t or b is t:
-                return t
-            if a is f:
-                return b
-            if b is f or a is b:
-                return a
-            if (a.op == "!" and a.args[0] is b) or (b.op == "!" and b.args[0] is a):
-                return t
+                return zero
         else:  # ^
             if a is f:
                 return b
@@ -195,22 +189,8 @@ class _Circuit:
 
 def _prefix(root: _Node, names: dict[str, str]) -> str:
     """`root` in prefix notation; nodes used more than once become buffer elements."""
-    indeg: dict[int, int] = {}
-    order: list[_Node] = []  # children before parents
-    seen: set[int] = set()
-    stack = [(root, False)]
-    while stack:
-        n, done = stack.pop()
-        if done:
-            order.append(n)
-            continue
-        if n.serial in seen:
-            continue
-        seen.add(n.serial)
-        stack.append((n, True))
-        for a in n.args:
-            indeg[a.serial] = indeg.get(a.serial, 0) + 1
-            stack.append((a, False))
+    order = postorder(root, lambda n: n.args, key=lambda n: n.serial)  # children first
+    indeg = Counter(a.serial for n in order for a in n.args)
     shared = [n for n in order if indeg.get(n.serial, 0) > 1 and n.op in ("&", "|", "^")
               or (n.op == "!" and indeg.get(n.serial, 0) > 1 and n.args[0].op != "var")]
     slot = {n.serial: i for i, n in enumerate(shared)}
@@ -245,7 +225,7 @@ def to_slugsin(spec) -> str:
     spec = _spec_of(spec)
     circuit = _Circuit()
     varmap = {v.name: v for v in spec.variables}
-    blaster = Blaster(circuit, varmap)  # type: ignore[arg-type]
+    blaster = Blaster(circuit, varmap)
     names: dict[str, str] = {}
     for v in spec.variables:
         for bit, slugs in zip(v.bits, slugs_names(v)):
@@ -360,19 +340,7 @@ class _Structured:
                 f"a formula of this spec shares subformulas that would expand to about {size} "
                 "symbols in Slugs' structured format, which cannot share them; export to "
                 "slugsin instead (it keeps the sharing in memory buffers)", f.loc)
-        memo: dict[int, str] = {}
-        stack = [(f, False)]
-        while stack:
-            n, done = stack.pop()
-            if id(n) in memo:
-                continue
-            kids = [] if isinstance(n, ir.Cmp) else list(ir.children(n))
-            if not done and kids:
-                stack.append((n, True))
-                stack.extend((k, False) for k in kids)
-                continue
-            memo[id(n)] = self._one(n, [memo[id(k)] for k in kids])
-        text = memo[id(f)]
+        text = fold(f, _operands, self._one)
         return text[1:-1] if text.startswith("(") and _balanced(text[1:-1]) else text
 
     def _one(self, n, kids: list[str]) -> str:
@@ -446,19 +414,12 @@ def _balanced(s: str) -> bool:
 
 def _tree_size(f) -> int:
     """The size of `f` written as a tree (its DAG expanded), capped above _MAX_SYMBOLS."""
-    memo: dict[int, int] = {}
-    stack = [(f, False)]
-    while stack:
-        n, done = stack.pop()
-        if id(n) in memo:
-            continue
-        kids = [] if isinstance(n, ir.Cmp) else list(ir.children(n))
-        if not done and kids:
-            stack.append((n, True))
-            stack.extend((k, False) for k in kids)
-            continue
-        memo[id(n)] = min(1 + sum(memo[id(k)] for k in kids), _MAX_SYMBOLS + 1)
-    return memo[id(f)]
+    return fold(f, _operands, lambda n, kids: min(1 + sum(kids), _MAX_SYMBOLS + 1))
+
+
+def _operands(f) -> tuple:
+    """The Boolean operands of an IR formula; a comparison is written whole."""
+    return () if isinstance(f, ir.Cmp) else ir.children(f)
 
 
 def to_structuredslugs(spec) -> str:

@@ -16,7 +16,7 @@ from specc.lang import ast as A
 from specc.lang import parse
 from specc.lang.errors import Diagnostic
 
-from .bdd import BDDBackend, make_backend
+from .bdd import BDDBackend, Node, make_backend
 from .bitblast import Blaster
 from .elaborate import elaborate
 from .symbols import Variable
@@ -37,14 +37,14 @@ class Game:
     bdd: BDDBackend
     spec: GR1Spec
     variables: list[Variable]
-    env_init: object
-    sys_init: object
-    env_safety: list
-    sys_safety: list
+    env_init: Node
+    sys_init: Node
+    env_safety: list[Node]
+    sys_safety: list[Node]
     env_justice: list  # of (name, BDD)
     sys_justice: list
-    env_dom: object
-    sys_dom: object
+    env_dom: Node
+    sys_dom: Node
     warnings: list[Diagnostic] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -89,9 +89,6 @@ class Game:
     def prime(self, u):
         """Rename current bits to next bits."""
         return self.bdd.rename(u, {b: b + "'" for b in self.x + self.y})
-
-    def unprime(self, u):
-        return self.bdd.rename(u, {b + "'": b for b in self.x + self.y})
 
     @property
     def dom(self):

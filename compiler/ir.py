@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Iterator, Union
 
 from specc.lang.errors import Location
+from specc.lang.walk import preorder
 
 __all__ = [
     "BConst", "BVar", "Not", "And", "Or", "Xor", "Iff", "Cmp", "Temp", "TempBin",
@@ -299,15 +300,7 @@ def children(n) -> tuple:
 def walk(n) -> Iterator:
     """All nodes of `n`, pre-order; a subformula shared by several parents (a formula
     may be a DAG: see `_cache_hash`) is visited once."""
-    stack = [n]
-    seen: set[int] = set()
-    while stack:
-        x = stack.pop()
-        if id(x) in seen:
-            continue
-        seen.add(id(x))
-        yield x
-        stack.extend(reversed(children(x)))
+    return preorder([n], children)
 
 
 def variables(n) -> set[tuple[str, bool]]:

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
 from . import ir
-from .evaluate import codes, compile_formula
+from .evaluate import Evaluator, codes, compile_formula
 from .symbols import Variable
 from .temporal import Constraint, GR1Spec
 
@@ -100,14 +100,14 @@ class Event:
 @dataclass
 class _Check:
     info: PropertyInfo
-    fn: object  # Evaluator
+    fn: Evaluator
 
 
 @dataclass
 class _MonitorVar:
     name: str
-    init: list = field(default_factory=list)    # Evaluators over (c, {})
-    update: list = field(default_factory=list)  # Evaluators over (c, n) reading n[name]
+    init: list[Evaluator] = field(default_factory=list)    # over (c, {})
+    update: list[Evaluator] = field(default_factory=list)  # over (c, n), reading n[name]
 
 
 class SpecMonitor:
@@ -131,7 +131,7 @@ class SpecMonitor:
         self._mon = {v.name: _MonitorVar(v.name) for v in self._hidden}
         self._owners = {v.name: v.owner for v in self._hidden}
         self._checks: dict[tuple[str, str], list[_Check]] = {}
-        self.goals: dict[str, list[tuple[PropertyInfo, object, bool]]] = {"env": [], "sys": []}
+        self.goals: dict[str, list[tuple[PropertyInfo, Evaluator, bool]]] = {"env": [], "sys": []}
         for i, c in enumerate(spec.constraints):
             fn = compile_formula(c.formula, f"{c.name}#{i}")
             reads = ir.variables(c.formula)
@@ -260,7 +260,7 @@ class SpecMonitor:
 
     def outputs(self, y: Mapping) -> list[Event]:
         """Check the system's next outputs against its safety guarantees, then move on."""
-        if self._pending is None:
+        if self._pending is None or self.cur is None:
             raise RuntimeError("SpecMonitor.outputs without accepted inputs")
         ev = self._range_events(self.outputs_vars, y, "sys")
         if ev:

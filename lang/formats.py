@@ -2,6 +2,8 @@
 
     parse_as(fmt, text, file) -> ast.Spec      fmt: "gr1", "structuredslugs" or "slugsin"
     format_for(path) -> fmt                    the default format of a file, by extension
+    read_source(path, fmt) -> (text, name, fmt)  a spec file's text ("-": standard input),
+                                               the name it is reported by, and its format
 
 The importers of other tools' formats live in `specc.lang.slugs` (`structuredslugs.py`,
 `slugsin.py`) and are imported only when a file of theirs is read; both produce the `.gr1` AST, so compiling and solving an
@@ -10,14 +12,17 @@ what each Slugs construct becomes and which are not supported.
 """
 from __future__ import annotations
 
+import os
 import re
+import sys
 
 from . import ast as A
 from .errors import SpeccSyntaxError, SpeccUsageError
 from .parser import parse
 from .errors import SpeccUnsupportedError
 
-__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "SpeccUnsupportedError"]
+__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "read_source",
+           "SpeccUnsupportedError"]
 
 FORMATS = ("gr1", "structuredslugs", "slugsin")
 
@@ -46,6 +51,27 @@ def format_for(path: str) -> str:
         if lower.endswith(ext):
             return fmt
     return "gr1"
+
+
+def read_source(path: str | os.PathLike, fmt: str | None = None) -> tuple[str, str, str]:
+    """The text of the spec file `path` (`-`: standard input), the name diagnostics
+    report it by (`<stdin>` for `-`) and its format (`fmt`, or by extension).
+
+    Every reader of spec files goes through here (the CLI, `SpecBundle`,
+    `specc.testing`), so that a missing file or one that is not UTF-8 is the same
+    `SpeccUsageError` everywhere."""
+    path = os.fspath(path)
+    fmt = fmt or format_for(path)
+    if path == "-":
+        return sys.stdin.read(), "<stdin>", fmt
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read(), path, fmt
+    except UnicodeDecodeError as e:
+        raise SpeccUsageError(f"cannot read {path}: not UTF-8 text ({e.reason} at byte "
+                              f"{e.start})") from None
+    except OSError as e:
+        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
 
 
 def parse_as(fmt: str, text: str, file: str = "<input>") -> A.Spec:

@@ -68,9 +68,6 @@ class _Build(Transformer):
             return Location(self.file)
         return Location(self.file, meta.line, meta.column, meta.end_line, meta.end_column)
 
-    def _tok_loc(self, tok: Token) -> Location:
-        return Location(self.file, tok.line, tok.column, tok.end_line, tok.end_column)
-
     # ---- items
     @v_args(meta=True)
     def start(self, meta, items):
@@ -287,7 +284,7 @@ def _end_of_input(text: str) -> tuple[int, int]:
             pass
     except UnexpectedInput:  # pragma: no cover - the parser lexed it all already
         last = None
-    if last is not None and last.end_line:
+    if last is not None and last.end_line and last.end_column is not None:
         return last.end_line, last.end_column
     lines = text.split("\n")
     return len(lines), len(lines[-1]) + 1
@@ -308,7 +305,8 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str) -> SpeccSyntaxError:
                        tok.end_column or tok.column + len(str(tok.value)))
         return SpeccSyntaxError(msg, loc, source=text)
     if isinstance(e, UnexpectedCharacters):
-        ch = text[e.pos_in_stream] if 0 <= e.pos_in_stream < len(text) else "?"
+        pos = e.pos_in_stream
+        ch = text[pos] if pos is not None and 0 <= pos < len(text) else "?"
         allowed = sorted({_word(t) for t in (e.allowed or ())})
         msg = f"unexpected character {ch!r}"
         if allowed:

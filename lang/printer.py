@@ -18,9 +18,10 @@ should cut them into defines first (`specc.lang.slugs.to_gr1` does).
 """
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 from . import ast as A
+from .walk import fold
 
 __all__ = ["format_expr", "format_item", "format_spec", "format_type"]
 
@@ -113,26 +114,8 @@ def _combine(e, kids: list[tuple[str, int]]) -> tuple[str, int]:
 
 
 def _render(e) -> tuple[str, int]:
-    """Post-order over the tree with an explicit stack (deep ASTs must not recurse)."""
-    done: list[tuple[str, int]] = []
-    stack: list[tuple[object, bool]] = [(e, False)]
-    counts: list[int] = []
-    while stack:
-        node, expanded = stack.pop()
-        if expanded:
-            n = counts.pop()
-            kids = done[len(done) - n:] if n else []
-            if n:
-                del done[len(done) - n:]
-            done.append(_combine(node, kids))
-            continue
-        kids = _children(node)
-        counts.append(len(kids))
-        stack.append((node, True))
-        for k in reversed(kids):
-            stack.append((k, False))
-    (text, prec), = done
-    return text, prec
+    """The text and precedence of `e`, bottom-up (`fold`: deep ASTs must not recurse)."""
+    return fold(e, _children, _combine)
 
 
 def format_expr(e: A.Expr) -> str:
@@ -180,11 +163,21 @@ def _ts_lines(item, indent: str) -> list[str]:
             s += " do " + format_expr(item.action)
         return [s]
     if isinstance(item, A.TSBlock):
-        out = [f"{indent}forall {item.var} in {_arith(item.lo)}..{_arith(item.hi)} {{"]
-        for sub in item.items:
-            out += _ts_lines(sub, indent + "  ")
-        return out + [indent + "}"]
+        return _nested(_forall(item), item.items, _ts_lines, indent)
     raise TypeError(f"not a transition-system item: {item!r}")
+
+
+def _forall(block: A.Block | A.TSBlock) -> str:
+    return f"forall {block.var} in {_arith(block.lo)}..{_arith(block.hi)}"
+
+
+def _nested(head: str, items: Sequence, lines: Callable[..., list[str]],
+            indent: str) -> list[str]:
+    """`head {`, then the `lines` of each item indented one more level, then `}`."""
+    out = [f"{indent}{head} {{"]
+    for sub in items:
+        out += lines(sub, indent + "  ")
+    return out + [indent + "}"]
 
 
 def _item_lines(item, indent: str = "") -> list[str]:
@@ -204,15 +197,10 @@ def _item_lines(item, indent: str = "") -> list[str]:
             s += "init "
         return [s + _prop_body(item.body)]
     if isinstance(item, A.Block):
-        out = [f"{indent}forall {item.var} in {_arith(item.lo)}..{_arith(item.hi)} {{"]
-        for sub in item.items:
-            out += _item_lines(sub, indent + "  ")
-        return out + [indent + "}"]
+        return _nested(_forall(item), item.items, _item_lines, indent)
     if isinstance(item, A.TSDecl):
-        out = [f"{indent}{item.owner} ts {item.name} : {format_type(item.type)} {{"]
-        for sub in item.items:
-            out += _ts_lines(sub, indent + "  ")
-        return out + [indent + "}"]
+        return _nested(f"{item.owner} ts {item.name} : {format_type(item.type)}", item.items,
+                       _ts_lines, indent)
     raise TypeError(f"not an item: {item!r}")
 
 

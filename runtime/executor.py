@@ -236,9 +236,10 @@ class Executor:
                 if self.policy == "stop":
                     self._stop("assumption violated", x, bad)
                     return
-                if self.policy == "recover" and callable(getattr(ctl, "resume", None)):
+                resume = getattr(ctl, "resume", None)
+                if self.policy == "recover" and callable(resume):
                     try:
-                        y = ctl.resume(x, self.last_outputs)
+                        y = resume(x, self.last_outputs)
                     except Exception as e:
                         if not (_refused(e) or isinstance(e, SpeccError)):
                             raise
@@ -261,6 +262,9 @@ class Executor:
                     return
                 self._hold()
                 continue
+            if y is None:  # a hand-written controller's step() that returns nothing
+                raise RuntimeConfigError("the controller's step() returned None instead of "
+                                         "its outputs (docs/codegen.md)")
             held = 0
             ev = self._events(mon.outputs(y) if mon is not None else [])
             self._record("step", x, y, ev)

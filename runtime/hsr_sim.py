@@ -42,7 +42,7 @@ import math
 import random
 import re
 from dataclasses import dataclass
-from typing import Iterable, Mapping
+from typing import Iterable, Mapping, TypedDict
 
 from .hsr_world import HSRSimError, Person, Timing, Worker
 
@@ -54,6 +54,24 @@ CONSTS = {"N": 4, "RS_INIT": 1, "BL_MAX": 30, "BL_SAFE": 26, "DELTA": 15, "V1_MA
           "V2_MAX": 5, "BL_INIT_LO": 9, "BL_INIT_HI": 26}
 D1, D2 = "d1_not_in_the_way", "d2_moves_on"
 _INF = math.inf
+
+
+class _Metrics(TypedDict):
+    """The counters behind `HSRSimulation.metrics()`, in the order it reports them."""
+
+    deliveries: int
+    delivered_units: int
+    dropoffs: int
+    dropoff_tries: int
+    dropoff_retries: int
+    collected_units: int
+    people: int
+    obstacles_seen: int
+    violations_injected: dict[str, int]
+    breaks: int
+    break_s: float
+    plant_holds: int
+    position_mismatches: int
 
 
 # ---- breaks ---------------------------------------------------------------------------
@@ -175,7 +193,7 @@ class HSRSimulation:
         self._working = False              # did the worker work in the last step
         self._pending: list[dict] = []
         self.log: list[dict] = []
-        self.metrics_ = {"deliveries": 0, "delivered_units": 0, "dropoffs": 0,
+        self.metrics_: _Metrics = {"deliveries": 0, "delivered_units": 0, "dropoffs": 0,
                          "dropoff_tries": 0, "dropoff_retries": 0, "collected_units": 0,
                          "people": 0, "obstacles_seen": 0, "violations_injected": {D1: 0, D2: 0},
                          "breaks": 0, "break_s": 0.0, "plant_holds": 0,
@@ -419,7 +437,8 @@ class HSRSimulation:
             if b.at_time is not None:
                 due = t1 >= b.at_time
             else:
-                due = self._break_above[i] and w.backlog <= self._units(b.at_percent)
+                due = (self._break_above[i] and b.at_percent is not None
+                       and w.backlog <= self._units(b.at_percent))
             if not due:
                 continue
             self._break_fired[i] = True
@@ -520,15 +539,15 @@ class HSRSimulation:
 
     # ---- the summary
     def metrics(self) -> dict:
-        m = dict(self.metrics_)
-        m["violations_injected"] = dict(m["violations_injected"])
+        m: dict[str, object] = dict(self.metrics_)
+        m["violations_injected"] = dict(self.metrics_["violations_injected"])
         if self._bl_seen:
             lo, hi = min(self._bl_seen), max(self._bl_seen)
             m.update(backlog_min=lo, backlog_max=hi,
                      backlog_min_pct=round(100.0 * lo / self.bl_max, 1),
                      backlog_max_pct=round(100.0 * hi / self.bl_max, 1))
         m["worker_idle_s"] = round(self.worker.idle_s, 3)
-        m["break_s"] = round(m["break_s"], 3)
+        m["break_s"] = round(self.metrics_["break_s"], 3)
         return m
 
     def close(self) -> None:

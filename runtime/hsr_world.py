@@ -117,7 +117,7 @@ class Worker:
 
     def work(self, t0: float, duration: float) -> list[tuple[float, int]]:
         """Work from plant time t0 for `duration` s; (time, backlog after) of each unit done."""
-        done = []
+        done: list[tuple[float, int]] = []
         if duration <= 0:
             return done
         if self.backlog <= 0:

@@ -76,7 +76,8 @@ def hsr_series(run) -> dict:
 
 
 def _steps(points: Iterable[tuple[float, float]]) -> tuple[list[float], list[float]]:
-    xs, ys = [], []
+    xs: list[float] = []
+    ys: list[float] = []
     for t, v in points:
         if xs:
             xs.append(t / 60.0)

@@ -26,10 +26,10 @@ import time
 from typing import Sequence
 
 from specc import __version__
-from specc.compiler import compile_spec
+from specc.compiler import BACKENDS, parse_defines
 from specc.lang import SpeccError, SpeccUsageError
-from specc.lang.formats import FORMATS, format_for, parse_as
-from specc.synth import ALIASES, SEMANTICS, canonical_semantics, deadlock, solve, vacuity
+from specc.lang.formats import FORMATS, parse_as, read_source
+from specc.synth import ALIASES, DEFAULT_INIT, InitSemantics, deadlock, pipeline, vacuity
 from specc.synth.verify import VerificationError as _VerificationError
 
 __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT_INTERNAL",
@@ -46,15 +46,6 @@ AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 # and `run(args) -> int`.  They import heavy libraries inside `run`, so that
 # `specc check` starts as fast as before.
 _COMMAND_MODULES: tuple[str, ...] = ("specc.cli_run", "specc.cli_plan", "specc.cli_testing")
-
-_SEMANTICS_TEXT = {
-    "forall-exists": "for every initial input allowed by the assumptions there is an initial "
-                     "output allowed by the guarantees from which the system wins",
-    "forall-forall": "every initial state allowed by the assumptions and guarantees together "
-                     "must be winning",
-    "exists-forall": "the system fixes its initial outputs before it sees the initial inputs",
-    "exists-exists": "the system picks the whole initial state",
-}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -75,7 +66,6 @@ def _build_parser() -> argparse.ArgumentParser:
     c.add_argument("--no-deadlock-check", dest="deadlock_check", action="store_false",
                    help="skip the second fixpoint that asks whether the system wins only by "
                    "leaving the environment without a legal move")
-    c._parser_class = _Parser
     s = sub.add_parser("synth", help="build, verify and emit a controller (python, c, json, dot)")
     _common_options(s)
     s.add_argument("--emit", required=True, choices=EMITS, metavar="KIND",
@@ -117,10 +107,12 @@ def _common_options(c) -> None:
                    ".structuredslugs and .slugsin as Slugs' formats, anything else as .gr1)")
     c.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME=VALUE",
                    help="override a `const` of the spec (repeatable)")
-    c.add_argument("--init", default="forall-exists", metavar="SEMANTICS",
-                   help="initial-condition reading: " + ", ".join(SEMANTICS)
+    # --init is parsed by the command that reads it (InitSemantics.parse), so that an
+    # unknown name gets the library's message, which lists the aliases too
+    c.add_argument("--init", default=DEFAULT_INIT, metavar="SEMANTICS",
+                   help="initial-condition reading: " + ", ".join(InitSemantics)
                    + " (aliases: " + ", ".join(f"{k}={v}" for k, v in ALIASES.items()) + ")")
-    c.add_argument("--backend", default="cudd", choices=["cudd", "autoref"],
+    c.add_argument("--backend", default="cudd", choices=tuple(BACKENDS),
                    help="BDD library (default: cudd)")
 
 
@@ -146,66 +138,29 @@ def stdout_to_stderr():
         os.close(saved)
 
 
-def _defines(items: Sequence[str]) -> dict[str, int | bool]:
-    out = {}
-    for item in items:
-        name, eq, value = item.partition("=")
-        name = name.strip()
-        if not eq or not name.isidentifier():
-            raise SpeccUsageError(f"-D {item!r}: expected NAME=VALUE, e.g. -D N=4")
-        v = value.strip()
-        if v in ("true", "false"):
-            out[name] = v == "true"
-            continue
-        try:
-            out[name] = int(v)
-        except ValueError:
-            raise SpeccUsageError(f"-D {item!r}: the value must be an integer, true or false") from None
-    return out
-
-
-def _read(path: str) -> tuple[str, str]:
-    if path == "-":
-        return sys.stdin.read(), "<stdin>"
-    try:
-        with open(path, encoding="utf-8") as f:
-            return f.read(), path
-    except UnicodeDecodeError as e:
-        raise SpeccUsageError(f"cannot read {path}: not UTF-8 text ({e.reason} at byte {e.start})")
-    except OSError as e:
-        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
-
-
 def _variables(game) -> list[dict]:
     return [{"name": v.name, "owner": v.owner, "type": v.type_text(), "bits": v.nbits,
              "monitor": v.monitor} for v in game.variables]
 
 
-def _load(args):
-    """Read, parse and compile FILE: (text, name, format, semantics, game, t0, timings)."""
-    sem = canonical_semantics(args.init)
-    defines = _defines(args.defines)
-    text, name = _read(args.file)
-    fmt = args.fmt or format_for(args.file)
-    t0 = time.perf_counter()
-    spec = parse_as(fmt, text, name)
-    t1 = time.perf_counter()
-    game = compile_spec(spec, defines=defines, backend=args.backend)
-    t2 = time.perf_counter()
-    for w in game.warnings:
-        print(w.render(text), file=sys.stderr)
-    return text, name, fmt, sem, game, t0, {"parse": t1 - t0, "compile": t2 - t1}
+def _load(args) -> pipeline.Pipeline:
+    """Read, parse and compile FILE (`synth.pipeline`); print the compiler's warnings."""
+    sem = InitSemantics.parse(args.init)  # --init, parsed here once
+    defines = parse_defines(args.defines)
+    p = pipeline.load(args.file, fmt=args.fmt, defines=defines, backend=args.backend, init=sem)
+    for w in p.game.warnings:
+        print(w.render(p.text), file=sys.stderr)
+    return p
 
 
 def _check(args) -> int:
-    text, name, fmt, sem, game, t0, timings = _load(args)
-    t2 = time.perf_counter()
-    sol = solve(game, init=sem, early_stop=True)
+    p = _load(args)
+    sem, game, timings = p.init, p.game, p.timings
+    sol = p.solve(early_stop=True)
     t3 = time.perf_counter()
-    timings["fixpoint"] = t3 - t2
     vac = vacuity.check(game, sol)  # initial states where the environment cannot move
     if vac is not None:
-        print(vac.diagnostic().render(text), file=sys.stderr)
+        print(vac.diagnostic().render(p.text), file=sys.stderr)
     t4 = time.perf_counter()
     # the system may win by leaving the environment stuck: say so (one more fixpoint)
     dead = None
@@ -213,14 +168,14 @@ def _check(args) -> int:
         dead = deadlock.check(game, sol)
         timings["deadlock check"] = time.perf_counter() - t4
     if dead is not None:
-        print(dead.diagnostic().render(text), file=sys.stderr)
+        print(dead.diagnostic().render(p.text), file=sys.stderr)
     warnings = list(game.warnings) + ([vac.diagnostic()] if vac is not None else []) + \
         ([dead.diagnostic()] if dead is not None else [])
     shape = game.shape()
     if args.json:
         out = {
-            "file": name, "format": fmt, "realizable": sol.realizable,
-            "time_s": round(t3 - t0, 6),
+            "file": p.name, "format": p.fmt, "realizable": sol.realizable,
+            "time_s": round(t3 - p.started, 6),
             "timings_s": {k: round(v, 6) for k, v in timings.items()},
             "backend": args.backend, "init_semantics": sem, "variables": _variables(game),
             "shape": shape, "z_rounds": sol.z_rounds,
@@ -235,14 +190,14 @@ def _check(args) -> int:
         print(json.dumps(out, sort_keys=True))
     else:
         e, s = shape["env"], shape["sys"]
-        print(f"spec      {name}" + ("" if fmt == "gr1" else f" ({fmt})"))
+        print(f"spec      {p.name}" + ("" if p.fmt == "gr1" else f" ({p.fmt})"))
         print(f"inputs    {e['variables']} variables, {e['bits']} bits   "
               f"(init {e['init']}, safety {e['safety']}, justice {e['justice']})")
         print(f"outputs   {s['variables']} variables, {s['bits']} bits   "
               f"(init {s['init']}, safety {s['safety']}, justice {s['justice']})")
         if shape["monitors"]:
             print(f"monitors  {shape['monitors']} (for LTL patterns)")
-        print(f"init      {sem}: {_SEMANTICS_TEXT[sem]}")
+        print(f"init      {sem}: {sem.text}")
         print(f"backend   {args.backend}")
         verdict = "REALIZABLE" if sol.realizable else "UNREALIZABLE"
         if vac is not None and vac.only_reason:
@@ -254,7 +209,7 @@ def _check(args) -> int:
         if dead is not None:
             print("deadlock  the system wins only by leaving the environment without a legal "
                   "move in some plays (see the warning)")
-        print(f"time      {t3 - t0:.3f} s (parse {timings['parse']:.3f}, compile "
+        print(f"time      {t3 - p.started:.3f} s (parse {timings['parse']:.3f}, compile "
               f"{timings['compile']:.3f}, fixpoint {timings['fixpoint']:.3f}; "
               f"{sol.z_rounds} rounds of Z)"
               + (f"; deadlock check {timings['deadlock check']:.3f} s"
@@ -267,27 +222,22 @@ def _synth(args) -> int:
     from specc import codegen
     from specc.synth import minimize as _minimize
     from specc.synth import verify
-    from specc.synth.strategy import explicit, extract
+    from specc.synth.strategy import explicit
 
-    text, name, fmt, sem, game, t0, timings = _load(args)
+    p = _load(args)
+    sem, game, timings = p.init, p.game, p.timings
     say = lambda *a: print(*a, file=sys.stderr)  # noqa: E731 - the summary goes to stderr
-    t = time.perf_counter()
-    sol = solve(game, init=sem, early_stop=False, keep_iterates=True)
-    timings["fixpoint"] = time.perf_counter() - t
-    say(f"spec      {name}" + ("" if fmt == "gr1" else f" ({fmt})"))
-    say(f"init      {sem}: {_SEMANTICS_TEXT[sem]}")
+    sol = p.solve(early_stop=False, keep_iterates=True)
+    say(f"spec      {p.name}" + ("" if p.fmt == "gr1" else f" ({p.fmt})"))
+    say(f"init      {sem}: {sem.text}")
     if not sol.realizable:
         say("verdict   UNREALIZABLE: no controller exists; nothing was written")
         if sol.witness:
             shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
             say(f"witness   no winning initial output for the initial inputs {shown}")
         return EXIT_UNREALIZABLE
-    t = time.perf_counter()
-    strategy = extract(game, sol, seed=args.seed)
-    timings["extract"] = time.perf_counter() - t
-    t = time.perf_counter()
-    result = verify.check(strategy)  # raises VerificationError (exit 3) on failure
-    timings["verify"] = time.perf_counter() - t
+    strategy = p.extract(seed=args.seed)
+    result = p.verify()  # raises VerificationError (exit 3) on failure
     say(f"strategy  seed {args.seed}; verified: {result.summary()}")
     emit = args.emit
     table = emit in ("json", "dot", "svg", "png")
@@ -297,18 +247,18 @@ def _synth(args) -> int:
         t = time.perf_counter()
         machine = explicit(strategy)
         timings["explicit"] = time.perf_counter() - t
-        dead = len(machine.graph.get("dead_ends", ()))
-        say(f"machine   {machine.number_of_nodes()} states, {machine.number_of_edges()} "
+        dead = len(machine.dead_ends)
+        say(f"machine   {machine.size.states} states, {machine.size.transitions} "
             f"transitions" + (f" ({dead} dead ends: the environment has no legal move)"
                               if dead else ""))
         if args.minimize:
             t = time.perf_counter()
             machine = _minimize.minimize(machine, hide_monitors=True)
             timings["minimize"] = time.perf_counter() - t
-            after = machine.graph["sizes"]["after"]
-            say(f"minimised {after['states']} states, {after['transitions']} transitions")
+            after = machine.size
+            say(f"minimised {after.states} states, {after.transitions} transitions")
         t = time.perf_counter()
-        checked = verify.check(machine, game=game, init=sem)  # the machine that is emitted
+        checked = verify.check(machine, game=game)  # the machine that is emitted, under its reading
         timings["verify machine"] = time.perf_counter() - t
         say(f"verified  {checked.summary()}")
     t = time.perf_counter()
@@ -322,7 +272,7 @@ def _synth(args) -> int:
     written = _write(files[0])
     if written:
         say("wrote     " + ", ".join(written))
-    total = time.perf_counter() - t0
+    total = time.perf_counter() - p.started
     say(f"time      {total:.3f} s (" + ", ".join(f"{k} {v:.3f}" for k, v in timings.items())
         + ")")
     return EXIT_REALIZABLE
@@ -392,9 +342,8 @@ def _convert(args) -> int:
     from specc.lang.printer import format_spec
     from specc.lang.slugs.to_gr1 import to_gr1
 
-    defines = _defines(args.defines)
-    text, name = _read(args.file)
-    fmt = args.fmt or format_for(args.file)
+    defines = parse_defines(args.defines)
+    text, name, fmt = read_source(args.file, args.fmt)
     if args.to == "gr1":
         if defines:
             raise SpeccUsageError("-D applies to --to slugsin and structuredslugs (a .gr1 "

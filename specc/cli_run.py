@@ -23,6 +23,7 @@ import sys
 from typing import Mapping
 
 from specc.lang import SpeccUsageError
+from specc.synth import DEFAULT_INIT, InitSemantics  # loaded by specc.cli already
 
 __all__ = ["add_parser", "run_command", "replay_command", "PLANTS", "RandomPlant"]
 
@@ -162,20 +163,20 @@ def _make_plant(args, bundle):
     return plant, shown
 
 
-def _bundle(args, file: str, defines: dict, init: str, seed: int = 0):
-    from specc.cli import _read
+def _bundle(args, file: str, defines: dict, init: InitSemantics, seed: int = 0):
     from specc.controllers import SpecBundle
-    text, name = _read(file)
-    return SpecBundle(text, name, fmt=getattr(args, "fmt", None), defines=defines, init=init,
-                      seed=seed, backend=getattr(args, "backend", "cudd")), text
+    bundle = SpecBundle.from_file(file, fmt=getattr(args, "fmt", None), defines=defines,
+                                  init=init, seed=seed, backend=getattr(args, "backend", "cudd"))
+    return bundle, bundle.text
 
 
 # ---- specc run ------------------------------------------------------------------------
 def run_command(args) -> int:
-    from specc.cli import _defines
+    from specc.compiler import parse_defines
     from specc.runtime import Executor, TraceWriter
 
-    defines = _defines(args.defines)
+    init = InitSemantics.parse(args.init)  # --init, parsed here once
+    defines = parse_defines(args.defines)
     if args.minutes is not None and args.minutes <= 0:
         raise SpeccUsageError("--minutes must be positive")
     if args.steps is not None and args.steps <= 0:
@@ -184,7 +185,7 @@ def run_command(args) -> int:
         raise SpeccUsageError("--obstacle-rate must be in 0..1")
     from specc.controllers import UnrealizableError
     try:
-        bundle, text = _bundle(args, args.file, defines, args.init)
+        bundle, text = _bundle(args, args.file, defines, init)
     except UnrealizableError as e:
         print(f"specc: {e.message}; nothing to run", file=sys.stderr)
         return 1
@@ -304,8 +305,10 @@ def replay_command(args) -> int:
     if not os.path.exists(spec):
         raise SpeccUsageError(f"{args.trace}: its spec {spec} does not exist here; pass --spec")
     form = args.controller_form or header.get("controller", "python")
-    bundle, text = _bundle(args, spec, dict(header.get("defines") or {}),
-                           header.get("init", "forall-exists"), header.get("strategy_seed", 0))
+    # the runtime keeps the reading as its name in the trace header: parsed here
+    init = InitSemantics.parse(header.get("init", DEFAULT_INIT))
+    bundle, text = _bundle(args, spec, dict(header.get("defines") or {}), init,
+                           header.get("strategy_seed", 0))
     digest = hashlib.sha256(text.encode()).hexdigest()
     changed = header.get("sha256") not in (None, digest)
     result = replay(bundle.controller(form), records)

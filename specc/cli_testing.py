@@ -57,6 +57,8 @@ def _import(module: str):
         if here not in sys.path:
             sys.path.insert(0, here)
         spec = importlib.util.spec_from_file_location(name, module)
+        if spec is None or spec.loader is None:  # not a Python source file (no .py suffix)
+            raise SpeccUsageError(f"--controller: cannot import {module} as Python source")
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
         spec.loader.exec_module(mod)
@@ -107,9 +109,8 @@ def load_controller(ref: str):
 def run(args) -> int:
     from hypothesis import HealthCheck, Verbosity, given, seed, settings
 
-    from specc.cli import _defines, _read
-    from specc.compiler import compile_spec
-    from specc.lang.formats import format_for, parse_as
+    from specc.compiler import parse_defines
+    from specc.synth import pipeline
     from specc.testing import CounterexampleError, SpecModel, check_controller, env_traces
 
     if args.examples < 1:
@@ -119,14 +120,14 @@ def run(args) -> int:
     if args.length < 0:
         raise SpeccUsageError(f"--length must be at least 0, not {args.length}")
     make = load_controller(args.controller)
-    text, name = _read(args.file)
-    t0 = time.perf_counter()
-    game = compile_spec(parse_as(args.fmt or format_for(args.file), text, name),
-                        defines=_defines(args.defines), backend=args.backend)
-    for w in game.warnings:
-        print(w.render(text), file=sys.stderr)
-    model = SpecModel(game)
-    print(f"spec        {name}")
+    # read, parse, compile (`synth.pipeline`; --init does not matter to the traces)
+    p = pipeline.load(args.file, fmt=args.fmt, defines=parse_defines(args.defines),
+                      backend=args.backend)
+    t0 = p.started
+    for w in p.game.warnings:
+        print(w.render(p.text), file=sys.stderr)
+    model = SpecModel(p.game)
+    print(f"spec        {p.name}")
     print(f"controller  {args.controller}")
     modes = MODES if args.mode == "all" else (args.mode,)
     total = 0

@@ -31,10 +31,10 @@ import weakref
 from functools import cached_property
 from typing import Mapping
 
-from specc.compiler import SpecMonitor, compile_spec
+from specc.compiler import SpecMonitor
 from specc.lang import SpeccError
-from specc.lang.formats import format_for, parse_as
-from specc.synth import canonical_semantics, solve
+from specc.lang.formats import read_source
+from specc.synth import DEFAULT_INIT, InitSemantics, Machine, pipeline
 
 __all__ = ["SpecBundle", "UnrealizableError", "CONTROLLER_FORMS"]
 
@@ -51,37 +51,32 @@ class SpecBundle:
     """One spec, solved once: its game, strategy, machine and controllers of every form."""
 
     def __init__(self, text: str, file: str = "<input>", *, fmt: str | None = None,
-                 defines: Mapping[str, int | bool] | None = None, init: str = "forall-exists",
-                 seed: int = 0, backend: str = "cudd"):
-        from specc.synth.strategy import extract
-        from specc.synth.verify import check
-
+                 defines: Mapping[str, int | bool] | None = None,
+                 init: InitSemantics | str = DEFAULT_INIT, seed: int = 0, backend: str = "cudd"):
+        # parse, compile, solve, extract, verify: the CLI's steps (`synth.pipeline`)
+        p = pipeline.from_source(text, file, fmt=fmt, defines=defines, backend=backend,
+                                 init=init)
         self.text, self.file = text, file
-        self.init = canonical_semantics(init)
+        self.init = p.init
         self.seed = seed
-        spec = parse_as(fmt or format_for(file), text, file)
-        self.game = compile_spec(spec, defines=dict(defines or {}), backend=backend)
-        sol = solve(self.game, init=self.init, early_stop=False, keep_iterates=True)
-        if not sol.realizable:
+        self.game = p.game
+        if not p.solve(early_stop=False, keep_iterates=True).realizable:
             raise UnrealizableError(f"{file}: the spec is unrealizable under --init {self.init}: "
                                     "no controller exists")
-        self.strategy = extract(self.game, sol, seed=seed)
-        check(self.strategy)  # raises VerificationError (a bug of ours) if it fails
+        self.strategy = p.extract(seed=seed)
+        p.verify()  # raises VerificationError (a bug of ours) if it fails
         self._tmp: tempfile.TemporaryDirectory | None = None
 
     @classmethod
-    def from_file(cls, path: str, **kw) -> "SpecBundle":
-        try:
-            with open(path, encoding="utf-8") as f:
-                text = f.read()
-        except OSError as e:
-            from specc.lang import SpeccUsageError
-            raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
-        return cls(text, path, **kw)
+    def from_file(cls, path: str, *, fmt: str | None = None, **kw) -> "SpecBundle":
+        """The bundle of the spec file `path` (`-`: standard input), read as the CLI
+        reads it (`lang.formats.read_source`: the same errors)."""
+        text, name, fmt = read_source(path, fmt)
+        return cls(text, name, fmt=fmt, **kw)
 
     # ---- the pieces, built on first use
     @cached_property
-    def machine(self):
+    def machine(self) -> Machine:
         """The minimised explicit Mealy machine (monitors hidden) the generated forms run."""
         from specc.synth.minimize import minimize
         from specc.synth.strategy import explicit

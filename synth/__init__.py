@@ -3,23 +3,26 @@
 `solve(game, init=...)` decides realizability with the Piterman-Pnueli-Sa'ar
 fixpoint (`gr1.py`, `cpre.py`, `initial.py`) and returns a `Solution` with the
 winning region and the iterates; `strategy.extract` turns them into a
-deterministic symbolic Mealy machine and `strategy.explicit` enumerates it;
+deterministic symbolic Mealy machine and `strategy.explicit` enumerates it
+into a `Machine` (`machine.py`, the typed explicit machine);
 `minimize` merges equivalent states; `verify` checks a strategy against the
 spec independently of the fixpoint; `contract` is what every controller form implements (schema, value codes,
 controller errors); `interpret` runs one step by step;
 `vacuity` explains specs realizable only because the environment cannot move;
-`deadlock` tells specs the system wins only by leaving the environment stuck.
+`deadlock` tells specs the system wins only by leaving the environment stuck;
+`pipeline` takes a spec file through read, parse, compile, solve, extract and
+verify, the steps the CLI, `SpecBundle` and `specc.testing` share.
 Imports only `specc.compiler` (its `Game`) and `specc.lang`.
 """
-from . import contract, deadlock, interpret, minimize, vacuity, verify
+from . import contract, deadlock, interpret, minimize, pipeline, vacuity, verify
 from .gr1 import Iterates, Solution, cpre, solve
-from .initial import (ALIASES, DEFAULT_INIT, SEMANTICS, InitSemantics, canonical_semantics,
-                      check_initial)
+from .initial import ALIASES, DEFAULT_INIT, SEMANTICS, InitSemantics, check_initial
 from .interpret import InterpretedController
+from .machine import Machine
 from .strategy import SymbolicStrategy, explicit, extract
 from .verify import VerificationError
 
 __all__ = ["solve", "cpre", "Solution", "Iterates", "InitSemantics", "DEFAULT_INIT", "SEMANTICS", "ALIASES",
-           "canonical_semantics", "check_initial", "vacuity", "deadlock", "extract", "explicit",
+           "check_initial", "vacuity", "deadlock", "extract", "explicit",
            "SymbolicStrategy", "minimize", "verify", "interpret", "InterpretedController", "contract",
-           "VerificationError"]
+           "Machine", "pipeline", "VerificationError"]

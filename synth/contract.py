@@ -26,11 +26,10 @@ from __future__ import annotations
 import operator
 from typing import Mapping
 
-import networkx as nx
-
 from specc.compiler import Game, Variable
 from specc.lang.errors import SpeccError
 
+from .machine import Machine
 from .strategy import MEMORY
 
 __all__ = ["ControllerError", "InputError", "AssumptionViolation", "NotResetError",
@@ -110,14 +109,14 @@ def controller_schema(game: Game, memory: Variable | None = None) -> dict:
     return {"inputs": inputs, "outputs": outputs, "internal": tuple(internal)}
 
 
-def machine_schema(game: Game, machine: nx.DiGraph) -> dict:
+def machine_schema(game: Game, machine: Machine) -> dict:
     """The schema of a controller that runs `machine` (from `explicit` or `minimize`).
 
     An `explicit` machine keeps the monitors and the goal counter (`internal`);
     a minimised one keeps only the monitors it did not hide, and no goal (its
     nodes merge states pursuing different goals)."""
-    if machine.graph.get("minimized"):
-        kept = set(machine.graph.get("outputs", ()))
+    if machine.minimized:
+        kept = set(machine.outputs)
         base = controller_schema(game)
         return {**base, "internal": tuple(e for e in base["internal"] if e["name"] in kept)}
     n = len(game.sys_justice)
@@ -143,7 +142,7 @@ def check_inputs(entries, inputs) -> dict:
     if not isinstance(inputs, Mapping):
         raise InputError(f"inputs must be a mapping from input names to values, "
                          f"not {type(inputs).__name__}")
-    out = {}
+    out: dict[str, bool | int | str] = {}
     for e in entries:
         name = e["name"]
         if name not in inputs:

@@ -30,6 +30,7 @@ from specc.compiler import Game
 from specc.lang.errors import Diagnostic
 
 from .gr1 import Solution, solve
+from .initial import InitSemantics
 
 __all__ = ["Deadlock", "check", "keep_alive"]
 
@@ -38,7 +39,7 @@ __all__ = ["Deadlock", "check", "keep_alive"]
 class Deadlock:
     """The spec is realizable only if the system may leave the environment stuck."""
 
-    semantics: str
+    semantics: InitSemantics
     witness: dict | None  # initial inputs from which the system loses when it may not
 
     def message(self) -> str:

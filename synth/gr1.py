@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from specc.compiler import Game
 
 from .cpre import ControllablePre
-from .initial import canonical_semantics, check_initial
+from .initial import DEFAULT_INIT, InitSemantics, check_initial
 
 __all__ = ["Iterates", "Solution", "solve", "cpre"]
 
@@ -48,7 +48,7 @@ class Iterates:
 class Solution:
     realizable: bool
     winning: object  # BDD over current bits, within the domain
-    init_semantics: str
+    init_semantics: InitSemantics
     iterates: Iterates | None
     complete: bool  # False when stopped early (winning is then a superset)
     witness: dict | None  # failing initial values, when unrealizable
@@ -66,12 +66,15 @@ def cpre(game: Game, target, *, rho_e=None, rho_s=None):
     return b.forall(game.xp, ex | ~rho_e)
 
 
-def solve(game: Game, *, init: str = "forall-exists", recycle: bool = True,
+def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT, recycle: bool = True,
           early_stop: bool = False, keep_iterates: bool = True, partitioned: bool = True,
           skip_trivial: bool = True) -> Solution:
-    """Decide realizability; return the winning region and the kept iterates."""
+    """Decide realizability; return the winning region and the kept iterates.
+
+    `init` is the initial-condition reading (`InitSemantics`, or its name or an
+    alias: this is where the API parses it)."""
     t0 = time.perf_counter()
-    sem = canonical_semantics(init)
+    sem = InitSemantics.parse(init)
     b = game.bdd
     dom = game.dom
     prime = game.prime

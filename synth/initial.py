@@ -12,7 +12,17 @@ condition (over x and outputs y) and W the winning region:
     exists-exists   there is (x, y) with theta_e, theta_s and (x, y) in W
                     (the system picks the whole initial state)
 
-Each function returns whether the condition holds and, when it does not, a
+As quantifier structures (the enum's properties `env_universal`,
+`sys_universal` and `sys_first` say which one a reading is, so that every
+place that evaluates a reading, here, in `strategy.py` and in the verifier,
+is written in terms of them and not of the names):
+
+    forall-exists   forall x. (theta_e -> exists y. theta_s & W)
+    forall-forall   forall x y. (theta_e & theta_s -> W)
+    exists-forall   exists y. forall x. (theta_e -> theta_s & W)
+    exists-exists   exists x y. (theta_e & theta_s & W)
+
+`check_initial` returns whether the condition holds and, when it does not, a
 witness: the initial inputs (and outputs) on which it fails.
 """
 from __future__ import annotations
@@ -22,8 +32,7 @@ import enum
 from specc.compiler import Game
 from specc.lang.errors import SpeccUsageError
 
-__all__ = ["InitSemantics", "DEFAULT_INIT", "SEMANTICS", "ALIASES", "canonical_semantics",
-           "check_initial"]
+__all__ = ["InitSemantics", "DEFAULT_INIT", "SEMANTICS", "ALIASES", "check_initial"]
 
 
 class InitSemantics(enum.StrEnum):
@@ -50,8 +59,8 @@ class InitSemantics(enum.StrEnum):
 
     @property
     def env_universal(self) -> bool:
-        """Is every initial input allowed by theta_e considered (forall), or one (exists)?"""
-        return self in (InitSemantics.FORALL_EXISTS, InitSemantics.FORALL_FORALL)
+        """Is every initial input allowed by theta_e considered (forall x), or one (exists x)?"""
+        return self is not InitSemantics.EXISTS_EXISTS
 
     @property
     def sys_universal(self) -> bool:
@@ -60,7 +69,8 @@ class InitSemantics(enum.StrEnum):
 
     @property
     def sys_first(self) -> bool:
-        """Does the system fix its initial outputs before it sees the inputs?"""
+        """Does the system fix its initial outputs before it sees the inputs (exists y
+        outside forall x)?"""
         return self is InitSemantics.EXISTS_FORALL
 
     @property
@@ -84,11 +94,6 @@ _TEXT = {
 }
 
 
-def canonical_semantics(name: "str | InitSemantics") -> InitSemantics:
-    """`InitSemantics.parse(name)`."""
-    return InitSemantics.parse(name)
-
-
 def _pick(game: Game, u, bits) -> dict | None:
     if u == game.bdd.false:
         return None
@@ -97,22 +102,29 @@ def _pick(game: Game, u, bits) -> dict | None:
     return None  # pragma: no cover
 
 
-def check_initial(game: Game, winning, semantics: str) -> tuple[bool, dict | None]:
-    """Does the initial condition hold for the set `winning`?  (holds, witness)."""
+def check_initial(game: Game, winning, semantics: InitSemantics) -> tuple[bool, dict | None]:
+    """Does the initial condition of the reading `semantics` hold for the set `winning`?
+
+    (holds, witness).  When it fails, the witness is the initial inputs (and, when
+    every output must win, outputs) of one failing initial state, decoded; `{}`
+    when no single state is to blame (an existential reading whose one good choice
+    does not exist)."""
     b = game.bdd
-    sem = canonical_semantics(semantics)
     te, ts = game.env_init, game.sys_init
     x, y = game.x, game.y
-    if sem == "forall-exists":
-        good = b.exist(y, ts & winning)
-        bad = te & ~good
-        return bad == b.false, _pick(game, b.exist(y, bad), x)
-    if sem == "forall-forall":
-        bad = te & ts & ~winning
-        return bad == b.false, _pick(game, bad, x + y)
-    if sem == "exists-forall":
+    if semantics.sys_first:
+        # exists y. forall x. (theta_e -> theta_s & W): one output choice for every input
         ok = b.forall(x, ~te | (ts & winning)) & game.sys_dom
         holds = b.exist(y, ok) == b.true
         return holds, None if holds else {}
-    good = te & ts & winning
-    return good != b.false, None if good != b.false else {}
+    if not semantics.env_universal:
+        # exists x y. (theta_e & theta_s & W)
+        holds = (te & ts & winning) != b.false
+        return holds, None if holds else {}
+    if semantics.sys_universal:
+        # forall x y. (theta_e & theta_s -> W): the failing state is the witness
+        bad = te & ts & ~winning
+        return bad == b.false, _pick(game, bad, x + y)
+    # forall x. (theta_e -> exists y. theta_s & W): the failing inputs are the witness
+    bad = te & ~b.exist(y, ts & winning)
+    return bad == b.false, _pick(game, b.exist(y, bad), x)

@@ -5,9 +5,10 @@ either form of `strategy.py`:
 
     SymbolicStrategy   each step is a BDD query on `strategy.relation`
                        (nothing is enumerated: it works for any size)
-    networkx DiGraph   the explicit Mealy machine of `explicit(...)` (a node
+    Machine            the explicit Mealy machine of `explicit(...)` (a state
                        holds the inputs that lead to it) or of `minimize(...)`
-                       (an edge lists the inputs that take it), walked edge by edge
+                       (a transition lists the inputs that take it), walked move
+                       by move
 
 Both follow the controller API of docs/design.md and docs/codegen.md, which
 the generated Python and C controllers implement too:
@@ -46,13 +47,12 @@ from __future__ import annotations
 
 from typing import Mapping
 
-import networkx as nx
-
 from specc.compiler import Game
 
 from .contract import (AssumptionViolation, ControllerError, InputError, NotResetError, _entry,
                        check_inputs, controller_schema, hidden_bits, machine_schema,
                        public_inputs, show_values, value_code)
+from .machine import Machine
 from .strategy import MEMORY, SymbolicStrategy, reachable
 
 __all__ = ["InterpretedController"]
@@ -61,9 +61,8 @@ __all__ = ["InterpretedController"]
 class InterpretedController:
     """Run a `SymbolicStrategy` (BDD queries) or an explicit machine (graph walk).
 
-    `game` is needed only for a graph that does not come with one (the schema's
-    types are read from the game's symbol table); for a graph made by
-    `explicit`, pass the game it was extracted from.
+    A machine needs `game` too (the schema's types are read from the game's
+    symbol table): pass the game its strategy was extracted from.
     """
 
     def __init__(self, source, *, game: Game | None = None):
@@ -72,14 +71,14 @@ class InterpretedController:
             self._strategy = source
             self._game = source.game
             memory = source.memory if source.memory.nbits else None
-        elif isinstance(source, nx.DiGraph):
+        elif isinstance(source, Machine):
             self._mode = "graph"
             self._machine = source
-            self._game = game
             if game is None:
                 raise TypeError("InterpretedController(machine) needs game=... for the schema")
+            self._game = game
         else:
-            raise TypeError(f"expected a SymbolicStrategy or a networkx DiGraph, not "
+            raise TypeError(f"expected a SymbolicStrategy or a Machine, not "
                             f"{type(source).__name__}")
         if self._mode == "graph":
             self.schema = machine_schema(self._game, source)
@@ -91,18 +90,10 @@ class InterpretedController:
         self._reach = None  # the closed loop's reachable states (resume), built on first use
         self._node: int | None = None  # graph mode
         if self._mode == "graph":
-            self._minimized = bool(source.graph.get("minimized"))
             self._by_inputs: dict[int, dict[tuple, int]] = {}
             inits: dict[tuple, int] = {}
-            for x, n in source.graph.get("reset", ()) if self._minimized else ():
-                if x in source.nodes[n].get("initial_inputs", ()):  # where reset starts
-                    inits.setdefault(self._key(x), n)
-            for n in sorted(n for n in source if source.nodes[n].get("initial")):
-                if self._minimized:
-                    for x in source.nodes[n]["initial_inputs"]:
-                        inits.setdefault(self._key(x), n)
-                else:
-                    inits.setdefault(self._key(source.nodes[n]["state"]), n)
+            for x, n in source.resets():  # the state reset starts in comes first
+                inits.setdefault(self._key(x), n)
             self._inits = inits
             self._inputs_now: dict | None = None
 
@@ -112,6 +103,18 @@ class InterpretedController:
 
     def _result(self, state: dict) -> dict:
         return {n: state[n] for n in self._outputs}
+
+    def _current(self) -> dict:
+        """The current state (every variable, and the goal); NotResetError before reset."""
+        if self._state is None:
+            raise NotResetError("no current state before reset: call reset(inputs) first")
+        return self._state
+
+    def _here(self) -> int:
+        """The current node of the machine (graph mode); NotResetError before reset."""
+        if self._node is None:
+            raise NotResetError("no current node before reset: call reset(inputs) first")
+        return self._node
 
     @property
     def state(self) -> dict | None:
@@ -132,20 +135,20 @@ class InterpretedController:
             self._enter(n, x)
         else:
             self._state = self._bdd_reset(x)
-        return self._result(self._state)
+        return self._result(self._current())
 
     def step(self, inputs: Mapping) -> dict:
         if self._state is None:
             raise NotResetError("step before reset: call reset(inputs) first")
         x = check_inputs(self.schema["inputs"], inputs)
         if self._mode == "graph":
-            succ = self._successors(self._node).get(self._key(x))
+            succ = self._successors(self._here()).get(self._key(x))
             if succ is None:
                 raise AssumptionViolation(self._refusal(x), x)
             self._enter(succ, x)
         else:
             self._state = self._bdd_step(x)
-        return self._result(self._state)
+        return self._result(self._current())
 
     def _refusal(self, x: dict) -> str:
         return (f"the inputs {show_values(x)} are not allowed by the environment's assumptions "
@@ -156,7 +159,7 @@ class InterpretedController:
         if self._state is None:
             raise NotResetError("legal_inputs before reset: see initial_inputs()")
         if self._mode == "graph":
-            keys = sorted(self._successors(self._node), key=self._sort_key)
+            keys = sorted(self._successors(self._here()), key=self._sort_key)
             return [dict(zip(self._inputs, k)) for k in keys]
         return self._bdd_legal()
 
@@ -248,7 +251,7 @@ class InterpretedController:
         rest = hidden_bits(g)[0] + g.y + s.mem_bits
         cands = [self._full({**self._bits_of(x), **a}) for a in b.pick_iter(u, rest)]
         self._state = min(cands, key=self._state_order)
-        return self._result(self._state)
+        return self._result(self._current())
 
     def _sort_key(self, key: tuple) -> tuple:
         return tuple(value_code(e, v) for e, v in zip(self.schema["inputs"], key))
@@ -258,25 +261,20 @@ class InterpretedController:
         got = self._by_inputs.get(n)
         if got is None:
             got = {}
-            m = self._machine
-            for s in sorted(m.successors(n)):
-                if self._minimized:  # the edge lists the inputs that take it
-                    keys = [self._key(x) for x in m.edges[n, s]["inputs"]]
-                else:  # the successor holds the inputs that lead to it
-                    keys = [self._key(m.nodes[s]["state"])]
-                for k in keys:
-                    if got.setdefault(k, s) != s:
-                        raise ValueError(f"node {n} has two moves on the inputs {k}: the machine "
-                                         "is not deterministic in the inputs a controller reads")
+            for x, s in sorted(self._machine.moves(n), key=lambda move: move[1]):
+                k = self._key(x)
+                if got.setdefault(k, s) != s:
+                    raise ValueError(f"node {n} has two moves on the inputs {k}: the machine "
+                                     "is not deterministic in the inputs a controller reads")
             self._by_inputs[n] = got
         return got
 
     def _enter(self, n: int, inputs: dict) -> None:
-        data = self._machine.nodes[n]
+        data = self._machine.states[n]
         self._node = n
-        st = {**inputs, **data["state"]}
+        st = {**inputs, **data.values}
         if any(e["name"] == MEMORY for e in self.schema["internal"]):
-            st[MEMORY] = data.get("goal", 0)
+            st[MEMORY] = data.goal
         self._state = st
 
     # ---- BDD mode -----------------------------------------------------------------
@@ -316,7 +314,7 @@ class InterpretedController:
     def _bdd_step(self, x: dict) -> dict:
         s = self._strategy
         b = self._game.bdd
-        here = self._bits_of(self._state)
+        here = self._bits_of(self._current())
         u = b.bdd.let({**here, **self._bits_of(x, primed=True)}, s.relation)
         moves = list(b.pick_iter(u, hidden_bits(self._game)[1] + self._game.yp + s.mem_next_bits))
         if not moves:
@@ -331,7 +329,7 @@ class InterpretedController:
         g = self._game
         b = g.bdd
         u = b.exist(hidden_bits(g)[1] + g.yp + s.mem_next_bits,
-                    b.bdd.let(self._bits_of(self._state), s.relation))
+                    b.bdd.let(self._bits_of(self._current()), s.relation))
         xp = [bit for v in public_inputs(g) for bit in v.next_bits]
         out = [g.decode(a, primed=True) for a in b.pick_iter(u, xp)]
         out = [{n: d[n] for n in self._inputs} for d in out]

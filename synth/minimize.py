@@ -1,6 +1,6 @@
 """Minimisation of an explicit strategy: merge equivalent Mealy states.
 
-What a node means.  In the graph of `strategy.explicit` a node is the
+What a node means.  In the machine of `strategy.explicit` a node (state) is the
 (inputs, outputs, memory) the controller has just reached; an edge u -> v says
 "in u, on the next inputs of v, the controller answers the outputs of v".  What
 the controller does from u on therefore depends only on which next inputs u
@@ -31,32 +31,33 @@ the whole node set for every input, so that, as in Valmari and Lehtinen's
 treatment of partial DFAs (STACS 2008), processing the smaller half of each
 split block suffices: O(m log n) for m transitions.
 
-The minimised machine is a `networkx.DiGraph` with nodes 0, 1, ... numbered
-breadth-first from the reset (initial inputs in value order, successors in
-input order):
+The minimised machine is a `Machine` of the minimised form (`machine.py`), its
+states numbered breadth-first from the reset (initial inputs in value order,
+successors in input order):
 
-    node attributes   state           output variable -> value (the observed outputs)
-                      goal            the least memory (goal index) of the members
-                      goals           all memories of the members, sorted
-                      members         the merged node ids of the machine minimised
-                      initial         whether a reset lands here
-                      initial_inputs  the reset inputs that land here (dicts, sorted)
-    edge attribute    inputs          the next inputs that take the edge (dicts, sorted);
-                                      the answer is the target's `state`
-    graph attributes  inputs, outputs, variables, spec (as in `explicit`),
-                      minimized=True, hidden (outputs not observed), dead_ends,
-                      sizes {"before": ..., "after": ...} (`size`)
+    State       values          output variable -> value (the observed outputs)
+                goals           the memories (goal indices) of the members, sorted
+                                (`goal`: the least)
+                members         the merged state ids of the machine minimised
+                initial         whether a reset lands here
+                initial_inputs  the reset inputs that land here (sorted)
+    Transition  inputs          the next inputs that take it (sorted); the answer is
+                                the target's `values`
+    Machine     inputs, outputs, variables, spec, init (as in `explicit`),
+                minimized=True, hidden (outputs not observed), reset (inputs ->
+                the state a reset starts in), sizes (before, after; `size`)
 
 `check_equivalent` explores the product of two machines (either form) from the
 resets and raises `MachinesDiffer` with a distinguishing input sequence.
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections import defaultdict, deque
 from dataclasses import dataclass
 
-import networkx as nx
+from .machine import Machine, Size, Sizes, State, Transition, as_machine, breadth_first
 
 __all__ = ["minimize", "check_equivalent", "MachinesDiffer", "size", "size_report"]
 
@@ -86,61 +87,43 @@ class _View:
     nodes: list
     out: dict  # node -> {input key: successor}
     held: dict  # node -> output key (over `outputs`)
-    resets: list  # (input key, node), in graph order
+    resets: list  # (input key, node): `Machine.resets`, the reset's choice first
 
 
-def _view(machine: nx.DiGraph, outputs: list[str] | None = None) -> _View:
-    if "inputs" not in machine.graph or "outputs" not in machine.graph:
-        raise TypeError("not a strategy machine: the graph has no `inputs`/`outputs` "
-                        "attributes (build it with specc.synth.strategy.explicit)")
-    inputs = tuple(machine.graph["inputs"])
-    outs = tuple(machine.graph["outputs"] if outputs is None else outputs)
-    nodes = list(machine.nodes)
+def _view(machine: Machine, outputs: list[str] | None = None) -> _View:
+    machine = as_machine(machine)
+    inputs = machine.inputs
+    outs = tuple(machine.outputs if outputs is None else outputs)
+    nodes = list(range(len(machine.states)))
     out: dict = {}
-    resets = []
-    if machine.graph.get("minimized"):
-        for u in nodes:
-            moves = {}
-            for v in machine.successors(u):
-                for d in machine.edges[u, v]["inputs"]:
-                    moves[tuple(d[i] for i in inputs)] = v
-            out[u] = moves
-            for d in machine.nodes[u].get("initial_inputs", ()):
-                resets.append((tuple(d[i] for i in inputs), u))
-        # where several nodes take the same reset inputs, the one `reset` names comes first
-        pick = {tuple(d[i] for i in inputs): u for d, u in machine.graph.get("reset", ())}
-        resets.sort(key=lambda r: pick.get(r[0]) != r[1])
-    else:
-        for u in nodes:
-            moves = {}
-            for v in machine.successors(u):
-                state = machine.nodes[v]["state"]
-                key = tuple(state[i] for i in inputs)
-                if key in moves:
-                    raise ValueError(f"node {u} has two moves on the inputs {dict(zip(inputs, key))}")
-                moves[key] = v
-            out[u] = moves
-            if machine.nodes[u].get("initial"):
-                state = machine.nodes[u]["state"]
-                resets.append((tuple(state[i] for i in inputs), u))
-    held = {u: tuple(machine.nodes[u]["state"][o] for o in outs) for u in nodes}
+    for u in nodes:
+        moves = {}
+        for x, v in machine.moves(u):
+            key = tuple(x[i] for i in inputs)
+            # an explicit state's moves lead to states holding distinct inputs; a
+            # minimised state's edges list theirs (the last one listed counts)
+            if key in moves and not machine.minimized:
+                raise ValueError(f"node {u} has two moves on the inputs {dict(zip(inputs, key))}")
+            moves[key] = v
+        out[u] = moves
+    # where several nodes take the same reset inputs, the one `reset` names comes first
+    resets = [(tuple(x[i] for i in inputs), u) for x, u in machine.resets()]
+    held = {u: tuple(machine.states[u].values[o] for o in outs) for u in nodes}
     return _View(inputs, outs, nodes, out, held, resets)
 
 
-def size(machine: nx.DiGraph) -> dict:
-    """{"states": nodes, "transitions": (node, next input) moves} of either form."""
-    if machine.graph.get("minimized"):
-        moves = sum(len(d["inputs"]) for _u, _v, d in machine.edges(data=True))
-    else:
-        moves = machine.number_of_edges()
-    return {"states": machine.number_of_nodes(), "transitions": moves}
+def size(machine: Machine) -> Size:
+    """(states, (state, next input) moves) of either form: `machine.size`."""
+    return machine.size
 
 
-def size_report(minimized: nx.DiGraph) -> str:
+def size_report(minimized: Machine) -> str:
     """One line for humans: the sizes before and after minimisation."""
-    before, after = minimized.graph["sizes"]["before"], minimized.graph["sizes"]["after"]
-    return (f"explicit machine: {before['states']} states, {before['transitions']} transitions; "
-            f"minimised: {after['states']} states, {after['transitions']} transitions")
+    if minimized.sizes is None:
+        raise ValueError("size_report needs a machine made by minimize (it records the sizes)")
+    before, after = minimized.sizes
+    return (f"explicit machine: {before.states} states, {before.transitions} transitions; "
+            f"minimised: {after.states} states, {after.transitions} transitions")
 
 
 def _coarsest(view: _View, held: dict) -> dict:
@@ -195,17 +178,16 @@ def _coarsest(view: _View, held: dict) -> dict:
     return block_of
 
 
-def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
-             hide_monitors: bool = False) -> nx.DiGraph:
+def minimize(machine: Machine, *, hide: tuple[str, ...] | list[str] = (),
+             hide_monitors: bool = False) -> Machine:
     """The minimal machine equivalent to `machine` (either form) on its observed outputs.
 
     `hide` names output variables that are not observed (they are dropped from the
     minimised states); `hide_monitors` hides the compiler's monitor variables (names
     starting with `__`), which are the controller's memory rather than robot outputs.
     """
-    if "outputs" not in machine.graph:
-        _view(machine)  # raises the "not a strategy machine" error
-    all_outputs = list(machine.graph["outputs"])
+    machine = as_machine(machine)
+    all_outputs = list(machine.outputs)
     unknown = [h for h in hide if h not in all_outputs]
     if unknown:
         raise ValueError(f"cannot hide {', '.join(unknown)}: not an output; outputs: "
@@ -221,32 +203,18 @@ def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
         members[block_of[n]].append(n)
     rep = {b: ns[0] for b, ns in members.items()}  # graph order: the first member
 
-    # canonical numbering: breadth-first from the reset
+    # canonical numbering: breadth-first from the reset, successors in input order
     resets = sorted(view.resets, key=lambda r: (_order(r[0]), position[r[1]]))
-    number: dict = {}
-    queue: deque = deque()
 
-    def visit(b):
-        if b not in number:
-            number[b] = len(number)
-            queue.append(b)
-
-    for _key, n in resets:
-        visit(block_of[n])
-    while queue:
-        b = queue.popleft()
+    def successors(b):
         moves = view.out[rep[b]]
-        for a in sorted(moves, key=_order):
-            visit(block_of[moves[a]])
-    for n in view.nodes:  # classes not reachable from a reset (not in an `explicit` graph)
-        visit(block_of[n])
-    while queue:
-        queue.popleft()
+        return [block_of[moves[a]] for a in sorted(moves, key=_order)]
+
+    number = breadth_first((block_of[n] for _key, n in resets), successors)
+    for n in view.nodes:  # classes not reachable from a reset (not in an `explicit` machine)
+        number.setdefault(block_of[n], len(number))
 
     inputs = list(view.inputs)
-    variables = [v for v in machine.graph.get("variables", inputs + all_outputs) if v not in hidden]
-    m = nx.DiGraph(spec=machine.graph.get("spec"), variables=variables, inputs=inputs,
-                   outputs=outputs, hidden=hidden, minimized=True)
     initial_inputs: dict = defaultdict(set)
     chosen: dict = {}  # what reset does: the first initial node (graph order) per input
     for key, n in view.resets:
@@ -255,28 +223,29 @@ def minimize(machine: nx.DiGraph, *, hide: tuple[str, ...] | list[str] = (),
         initial_inputs[block_of[n]].add(key)
     # several initial states may share reset inputs (forall-forall): every one stays
     # initial, and `reset` records the one a controller starts in, as in the original
-    m.graph["reset"] = [(dict(zip(inputs, k)), number[chosen[k]]) for k in sorted(chosen, key=_order)]
-    for b in sorted(number, key=number.get):
-        ns = sorted(members[b], key=position.get)
-        goals = sorted({g for n in ns
-                        for g in machine.nodes[n].get("goals", [machine.nodes[n].get("goal", 0)])})
-        init = [dict(zip(inputs, k)) for k in sorted(initial_inputs.get(b, ()), key=_order)]
-        m.add_node(number[b], state=dict(zip(outputs, view.held[rep[b]])), goal=goals[0],
-                   goals=goals, members=ns, initial=bool(init), initial_inputs=init)
-    for b in sorted(number, key=number.get):
+    reset = tuple((dict(zip(inputs, k)), number[chosen[k]]) for k in sorted(chosen, key=_order))
+    states, trans = [], []
+    for b in sorted(number, key=number.__getitem__):
+        ns = sorted(members[b], key=position.__getitem__)
+        goals = sorted({g for n in ns for g in machine.states[n].goals})
+        init = tuple(dict(zip(inputs, k)) for k in sorted(initial_inputs.get(b, ()), key=_order))
+        states.append(State(dict(zip(outputs, view.held[rep[b]])), tuple(goals), bool(init), init,
+                            tuple(ns)))
         by_target: dict = defaultdict(list)
         moves = view.out[rep[b]]
         for a in sorted(moves, key=_order):
             by_target[number[block_of[moves[a]]]].append(dict(zip(inputs, a)))
-        for t in sorted(by_target):
-            m.add_edge(number[b], t, inputs=by_target[t])
-    m.graph["dead_ends"] = [n for n in m if m.out_degree(n) == 0]
-    m.graph["sizes"] = {"before": size(machine), "after": size(m)}
+        trans.append(tuple(Transition(t, tuple(by_target[t])) for t in sorted(by_target)))
+    m = Machine(spec=machine.spec, init=machine.init,
+                variables=tuple(v for v in machine.variables if v not in hidden),
+                inputs=tuple(inputs), outputs=tuple(outputs), states=tuple(states),
+                transitions=tuple(trans), minimized=True, hidden=tuple(hidden), reset=reset)
+    m = dataclasses.replace(m, sizes=Sizes(machine.size, m.size))
     log.info("%s", size_report(m))
     return m
 
 
-def check_equivalent(a: nx.DiGraph, b: nx.DiGraph, *, outputs: list[str] | None = None) -> None:
+def check_equivalent(a: Machine, b: Machine, *, outputs: list[str] | None = None) -> None:
     """Raise `MachinesDiffer` unless `a` and `b` answer every input sequence alike.
 
     Both machines are explored together from their resets (the product): a pair of
@@ -285,11 +254,12 @@ def check_equivalent(a: nx.DiGraph, b: nx.DiGraph, *, outputs: list[str] | None 
     to an equivalent pair.  A reset with several possible initial nodes (e.g.
     `--init forall-forall`) needs a matching node on the other side for each.
     """
+    a, b = as_machine(a), as_machine(b)
     if outputs is None:
-        if list(a.graph["outputs"]) != list(b.graph["outputs"]):
+        if list(a.outputs) != list(b.outputs):
             raise ValueError("the machines observe different outputs "
-                             f"({a.graph['outputs']} and {b.graph['outputs']}); pass `outputs`")
-        outputs = list(a.graph["outputs"])
+                             f"({list(a.outputs)} and {list(b.outputs)}); pass `outputs`")
+        outputs = list(a.outputs)
     va, vb = _view(a, outputs), _view(b, outputs)
     if va.inputs != vb.inputs:
         raise MachinesDiffer(f"different inputs: {list(va.inputs)} and {list(vb.inputs)}", [])

@@ -22,19 +22,19 @@ an assumption).  The memory is the index of the goal pursued.
 `SymbolicStrategy` is the relation over (state, memory, next inputs, next
 outputs, next memory), made deterministic by fixing next-output bits one at a
 time (the preferred value of each bit comes from `seed`); `explicit` enumerates
-its reachable part into a networkx `DiGraph` with spec-level labels.
+its reachable part into a `Machine` (`machine.py`) with spec-level labels.
 """
 from __future__ import annotations
 
 import random
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from specc.compiler import Game, Variable
+from specc.compiler.bdd import Node
 
 from .gr1 import Solution, solve
-from .initial import canonical_semantics
+from .initial import DEFAULT_INIT, InitSemantics
+from .machine import Machine, State, Transition
 
 __all__ = ["SymbolicStrategy", "extract", "explicit", "reachable", "MEMORY"]
 
@@ -46,8 +46,8 @@ class SymbolicStrategy:
     game: Game
     solution: Solution
     memory: Variable  # the goal counter 0..n-1 (0 bits when n = 1)
-    relation: object  # BDD over x, y, mem, x', y', mem': deterministic in (y', mem')
-    init: object  # BDD over x, y, mem: the controller's initial states
+    relation: Node  # BDD over x, y, mem, x', y', mem': deterministic in (y', mem')
+    init: Node  # BDD over x, y, mem: the controller's initial states
     seed: int = 0
     stats: dict = field(default_factory=dict)
 
@@ -114,12 +114,14 @@ def _determinize(game: Game, rel, bits: list[str], quantify: list[str], seed: in
 def extract(game: Game, solution: Solution | None = None, *, seed: int = 0) -> SymbolicStrategy:
     """Build the deterministic symbolic strategy of a realizable game."""
     if solution is None or solution.iterates is None or not solution.complete:
-        solution = solve(game, init=solution.init_semantics if solution else "forall-exists",
+        solution = solve(game, init=solution.init_semantics if solution else DEFAULT_INIT,
                          early_stop=False, keep_iterates=True)
     if not solution.realizable:
         raise ValueError("the game is unrealizable: there is no strategy to extract")
     b = game.bdd
     it = solution.iterates
+    if it is None:  # not reached: solve(keep_iterates=True) above keeps them
+        raise ValueError("the solution has no iterates to extract a strategy from")
     z = solution.winning
     n = len(game.sys_justice)
     mem = Variable(MEMORY, "sys", "int", 0, n - 1, monitor=True)
@@ -163,37 +165,38 @@ def extract(game: Game, solution: Solution | None = None, *, seed: int = 0) -> S
 
 
 def _initial_states(game: Game, solution: Solution, mem: Variable, seed: int):
-    """The controller's initial (x, y, mem = 0), per the initial-condition reading."""
+    """The controller's initial (x, y, mem = 0), per the initial-condition reading.
+
+    The variables the reading quantifies existentially are the controller's to
+    choose, and it chooses one value of them (the first in bit order, or `seed`'s);
+    the universal ones it must accept in every value the conditions allow."""
     b = game.bdd
-    sem = canonical_semantics(solution.init_semantics)
+    sem = solution.init_semantics
     z = solution.winning
     te, ts = game.env_init, game.sys_init
     start = _mem_value(game, mem, 0, False)
-    if sem == "forall-forall":
-        return te & ts & z & start
-    if sem == "forall-exists":
-        # every initial input; one initial output per input (the first in bit order)
-        cand = te & ts & z
-        det = _determinize(game, cand, game.y, game.y, seed)
-        return det & start
-    if sem == "exists-forall":
+    if sem.sys_first:
+        # exists y. forall x: one initial output that serves every initial input
         ok = b.forall(game.x, ~te | (ts & z)) & game.sys_dom
         one = _determinize(game, ok, game.y, game.y, seed)
         return te & one & start
+    # forall-exists: every initial input, one output per input; forall-forall: every
+    # initial state; exists-exists: one state
+    chosen = ([] if sem.env_universal else game.x) + ([] if sem.sys_universal else game.y)
     cand = te & ts & z
-    one = _determinize(game, cand, game.x + game.y, game.x + game.y, seed)
-    return one & start
+    return _determinize(game, cand, chosen, chosen, seed) & start
 
 
-def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGraph:
-    """Enumerate the reachable Mealy machine.
+def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> Machine:
+    """Enumerate the reachable Mealy machine (the explicit form of `machine.py`).
 
-    Nodes are integers 0, 1, ... in breadth-first order from the initial states
-    (sorted by their values, so numbering is deterministic) with attributes
-    `state` (spec variable -> value, inputs and outputs), `goal` (memory) and
-    `initial`.  An edge u -> v means: in u, on the next inputs of v, the
-    controller outputs the outputs of v.  The graph attribute `dead_ends` lists
-    nodes where the environment has no legal move.
+    States are numbered 0, 1, ... in breadth-first order from the initial states
+    (sorted by their values, so numbering is deterministic); each holds every
+    spec variable's value (`values`: inputs and outputs), its goal (the memory)
+    and whether it is initial.  A transition u -> v means: in u, on the next
+    inputs of v, the controller outputs the outputs of v.  States without a move
+    (`dead_ends`) are those where the environment has no legal move.  The
+    machine records the reading the strategy was solved for (`init`).
     """
     game = strategy.game
     b = game.bdd
@@ -201,11 +204,10 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGr
     cur_bits = game.x + game.y + mem.bits
     nxt_bits = game.xp + game.yp + mem.next_bits
     to_cur = {n: c for c, n in zip(cur_bits, nxt_bits)}
-    g = nx.DiGraph(spec=game.spec.file, variables=[v.name for v in game.variables],
-                   inputs=[v.name for v in game.variables if v.owner == "env"],
-                   outputs=[v.name for v in game.variables if v.owner == "sys"])
     ids: dict[tuple, int] = {}
     queue: list[tuple[int, dict]] = []
+    found: list[list] = []  # per state: [values, goal, initial], frozen into `State`s below
+    trans: list[tuple[Transition, ...]] = []
 
     # sorting by the bits of each variable, most significant first, in declaration
     # order sorts by value codes: deterministic, and cheap (no decoding per move)
@@ -221,16 +223,15 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGr
             nid = len(ids)
             ids[key] = nid
             goal = mem.decode(bits) if mem.nbits else 0
-            g.add_node(nid, state=game.decode(bits), goal=goal, initial=initial)
+            found.append([game.decode(bits), goal, initial])
             queue.append((nid, bits))
         elif initial:
-            g.nodes[nid]["initial"] = True
+            found[nid][2] = True
         return nid
 
     for item in sorted((decoded(dict(a)) for a in b.pick_iter(strategy.init, cur_bits)),
                        key=lambda t: t[0]):
         node(item, True)
-    dead = []
     head = 0
     while head < len(queue):
         nid, bits = queue[head]
@@ -240,11 +241,11 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> nx.DiGr
         succ = strategy.successors(bits)
         moves = [decoded({to_cur[k]: v for k, v in a.items()})
                  for a in b.pick_iter(succ, nxt_bits)]
-        if not moves:
-            dead.append(nid)
-            continue
         moves.sort(key=lambda t: t[0])
-        for item in moves:
-            g.add_edge(nid, node(item, False))
-    g.graph["dead_ends"] = dead
-    return g
+        trans.append(tuple(Transition(node(item, False)) for item in moves))
+    return Machine(spec=game.spec.file, init=InitSemantics.parse(strategy.solution.init_semantics),
+                   variables=tuple(v.name for v in game.variables),
+                   inputs=tuple(v.name for v in game.variables if v.owner == "env"),
+                   outputs=tuple(v.name for v in game.variables if v.owner == "sys"),
+                   states=tuple(State(values, (goal,), initial) for values, goal, initial in found),
+                   transitions=tuple(trans))

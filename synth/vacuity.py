@@ -29,10 +29,11 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from specc.compiler import Game
+from specc.compiler.bdd import Node
 from specc.lang.errors import Diagnostic, Location
 
 from .gr1 import Solution
-from .initial import check_initial
+from .initial import InitSemantics, check_initial
 
 __all__ = ["Vacuity", "check"]
 
@@ -45,7 +46,7 @@ class Vacuity:
     state: dict  # one of them, in spec values
     blocking: list[tuple[str, Location | None]]  # the env safety constraints that block it
     only_reason: bool  # the verdict holds only because of these states
-    semantics: str
+    semantics: InitSemantics
     witness: dict | None = None  # for only_reason: what fails when they are counted as lost
     extra: dict = field(default_factory=dict)
     env_fault: bool = False  # every such state comes from initial inputs no output saves
@@ -92,11 +93,12 @@ def _dead(game: Game):
     return game.dom & ~b.exist(game.xp, can_move)
 
 
-def _blocking(game: Game, cube) -> list[tuple[tuple[str, Location | None], object]]:
+def _blocking(game: Game, cube) -> list[tuple[tuple[str, Location | None], Node]]:
     """A minimal set of env safety constraints that leave the state `cube` no move:
     ((name, location), BDD) pairs."""
     b = game.bdd
-    named = [(c.name, c.loc) for c in game.spec.part("env", "safety")]
+    named: list[tuple[str, Location | None]] = [
+        (c.name, c.loc) for c in game.spec.part("env", "safety")]
     ints = [v.name for v in game.variables if v.owner == "env" and v.kind != "bool"
             and v.size != 1 << v.nbits]
     named.append((f"the range of {', '.join(ints)}" if ints else "the ranges of the inputs",

@@ -58,11 +58,10 @@ from __future__ import annotations
 
 import time
 
-import networkx as nx
-
 from specc.compiler import Game, Variable
 
-from .initial import canonical_semantics
+from .initial import DEFAULT_INIT, InitSemantics
+from .machine import Machine
 from .verify_explicit import expand_minimized, verify_machine
 from .verify_results import (CHECKS, MEMORY, NODE, CheckResult, Counterexample, Verification,
                              VerificationError, _cube, _holds, _initial_coverage, _mem_value, _names,
@@ -195,7 +194,7 @@ class _Loop:
 
 
 def verify_relation(game: Game, relation, initial, *, memory: Variable | None = None,
-                    init: str = "forall-exists") -> Verification:
+                    init: InitSemantics | str = DEFAULT_INIT) -> Verification:
     """Check a symbolic strategy given as BDDs.
 
     `relation` is over x, y, memory, x', y', memory' (memory: the bits of
@@ -203,7 +202,7 @@ def verify_relation(game: Game, relation, initial, *, memory: Variable | None = 
     `initial` over x, y, memory.  The strategy may be nondeterministic: every
     move it allows must be correct."""
     t0 = time.perf_counter()
-    sem = canonical_semantics(init)
+    sem = InitSemantics.parse(init)
     b = game.bdd
     loop = _Loop(game, relation, memory)
     checks: dict[str, CheckResult] = {}
@@ -268,7 +267,8 @@ def verify_relation(game: Game, relation, initial, *, memory: Variable | None = 
     return Verification("symbolic strategy", sem, {n: checks[n] for n in CHECKS}, stats)
 
 
-def _initial_symbolic(game: Game, loop: _Loop, initial, mcur: list[str], sem: str) -> CheckResult:
+def _initial_symbolic(game: Game, loop: _Loop, initial, mcur: list[str],
+                      sem: InitSemantics) -> CheckResult:
     b = game.bdd
     te, ts = game.env_init, game.sys_init
     bad = initial & te & ~ts
@@ -342,7 +342,7 @@ def _fairness_symbolic(game: Game, loop: _Loop) -> CheckResult:
     return CheckResult("fairness", True)
 
 
-def verify_strategy(strategy, *, init: str | None = None) -> Verification:
+def verify_strategy(strategy, *, init: InitSemantics | str | None = None) -> Verification:
     """Check a `SymbolicStrategy` (its `game`, `relation`, `init` and `memory`).
 
     `init` defaults to the reading the strategy was solved for."""
@@ -354,15 +354,17 @@ def verify_strategy(strategy, *, init: str | None = None) -> Verification:
 
 # ---- the build's gate -------------------------------------------------------------
 
-def check(subject, *, game: Game | None = None, init: str | None = None) -> Verification:
+def check(subject, *, game: Game | None = None,
+          init: InitSemantics | str | None = None) -> Verification:
     """Verify a `SymbolicStrategy` or an explicit machine; raise `VerificationError` on failure.
 
-    For a machine (`networkx.DiGraph`) `game` is required and `init` defaults to
-    `forall-exists`; for a strategy they default to its own game and reading."""
-    if isinstance(subject, nx.DiGraph):
+    For a `Machine` `game` is required; `init` defaults to the reading the machine
+    records (its strategy's), for a strategy to its own reading, and a strategy
+    brings its game."""
+    if isinstance(subject, Machine):
         if game is None:
             raise TypeError("check(machine) needs the game: check(machine, game=...)")
-        result = verify_machine(game, subject, init=init or "forall-exists")
+        result = verify_machine(game, subject, init=init)
     else:
         result = verify_strategy(subject, init=init)
     return result.raise_for_failure()

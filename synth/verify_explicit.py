@@ -1,7 +1,7 @@
-"""Verification of explicit Mealy machines: the checks of `verify.py` on a graph.
+"""Verification of explicit Mealy machines: the checks of `verify.py` on a `Machine`.
 
 An explicit machine (`strategy.explicit`, or a minimised one from `minimize`,
-unfolded by `expand_minimized`) is checked state by state and edge by edge
+unfolded by `expand_minimized`) is checked state by state and move by move
 against the game's BDDs: initial states, an answer to every legal input,
 safety of every reachable step, and fairness by strongly connected components
 (`verify.py` describes each check; the results are those of `verify_results`).
@@ -17,52 +17,61 @@ import networkx as nx
 
 from specc.compiler import Game
 
-from .initial import canonical_semantics
+from .initial import InitSemantics
+from .machine import Machine, State, Transition
 from .verify_results import (CHECKS, MEMORY, NODE, CheckResult, Counterexample, Verification,
                              _cube, _holds, _initial_coverage, _names, _pick)
 
 __all__ = ["verify_machine", "expand_minimized"]
 
 
-def verify_machine(game: Game, machine: nx.DiGraph, *,
-                   init: str = "forall-exists") -> Verification:
-    """Check an explicit Mealy machine (the `networkx.DiGraph` of `strategy.explicit`).
+def _reading(machine: Machine, init: InitSemantics | str | None) -> InitSemantics:
+    """The reading to check `machine` under: `init` if given, else the machine's own
+    (never a default: a machine knows the reading its strategy was solved for)."""
+    if init is None:
+        if machine.init is None:
+            raise TypeError("the machine does not record its initial-condition reading "
+                            "(e.g. read from a Slugs file): pass init=...")
+        return machine.init
+    return InitSemantics.parse(init)
 
-    Nodes carry `state` (spec variable -> value) and `initial`; an edge u -> v
-    means: in u, on the next inputs of v, the controller outputs v's outputs.
-    The checks are those of `verify_relation` with the node as memory, done on
-    the graph: each step is evaluated on the spec's BDDs, fairness by strongly
-    connected components.  A minimised machine (`synth.minimize`, graph
-    attribute `minimized`) is first unfolded by `expand_minimized`."""
+
+def verify_machine(game: Game, machine: Machine, *,
+                   init: InitSemantics | str | None = None) -> Verification:
+    """Check an explicit Mealy machine (a `Machine` of `strategy.explicit` or `minimize`).
+
+    Each state holds every variable's value and whether it is initial; a move
+    u -> v means: in u, on the next inputs of v, the controller outputs v's
+    outputs.  The checks are those of `verify_relation` with the state as
+    memory, done on the machine: each step is evaluated on the spec's BDDs,
+    fairness by strongly connected components, under `init` (default: the
+    machine's own reading).  A minimised machine is first unfolded by
+    `expand_minimized`."""
     t0 = time.perf_counter()
-    sem = canonical_semantics(init)
+    sem = _reading(machine, init)
     b = game.bdd
     checks: dict[str, CheckResult] = {}
     variables = list(game.variables)
-    if machine.graph.get("minimized"):
+    if machine.minimized:
         machine = expand_minimized(game, machine)
+    nodes = range(len(machine.states))
 
     def state(n) -> dict:
-        out = {**machine.nodes[n].get("state", {}), NODE: machine.nodes[n].get("node", n)}
-        if "goal" in machine.nodes[n]:
-            out[MEMORY] = machine.nodes[n]["goal"]
-        return out
+        s = machine.states[n]
+        return {**s.values, NODE: n if s.origin is None else s.origin, MEMORY: s.goal}
 
-    # wellformed: every node assigns every variable a value of its type
+    # wellformed: every state assigns every variable a value of its type
     codes = {v.name: {(type(d), d): v.encode(d) for d in v.domain()} for v in variables}
     cur: dict = {}
     malformed = None
-    for n in machine.nodes:
-        values = machine.nodes[n].get("state")
-        if not isinstance(values, dict):
-            malformed = (n, "no `state` attribute")
-            break
+    for n in nodes:
+        values = machine.states[n].values
         a = {}
-        for v in variables:
-            x = values.get(v.name, None)
-            code = codes[v.name].get((type(x), x))
+        for var in variables:
+            val = values.get(var.name, None)
+            code = codes[var.name].get((type(val), val))
             if code is None:
-                malformed = (n, f"`{v.name}` = {x!r} is not a value of {v.type_text()}")
+                malformed = (n, f"`{var.name}` = {val!r} is not a value of {var.type_text()}")
                 break
             a.update(code)
         if malformed:
@@ -82,8 +91,7 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
     rho_e, rho_s = game.rho_env, game.rho_sys
     env_goals = [u for _n, u in game.env_justice]
     sys_goals = game.sys_justice
-    initial = sorted((n for n in machine.nodes if machine.nodes[n].get("initial")),
-                     key=repr)
+    initial = sorted((n for n in nodes if machine.states[n].initial), key=repr)
     starts = [n for n in initial if _holds(b, te, cur[n])]
 
     # (a) initial states
@@ -181,7 +189,7 @@ def verify_machine(game: Game, machine: nx.DiGraph, *,
         checks["safety"] = CheckResult("safety", False, Counterexample(
             "a reachable step breaks the guarantee(s) " + ", ".join(f"`{n}`" for n in broken)
             + " although the assumptions hold", path(u) + [state(v)]))
-    rank = {n: k for k, n in enumerate(machine.nodes)}
+    rank = {n: n for n in nodes}
     checks["fairness"] = _fairness_explicit(legal_edges, sys_goals, len(env_goals), path, state,
                                             rank)
     stats = {"time_s": time.perf_counter() - t0, "reachable": len(order),
@@ -240,20 +248,20 @@ def _fairness_explicit(edges: dict, sys_goals, n_env: int, path, state,
     return CheckResult("fairness", True)
 
 
-def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
+def expand_minimized(game: Game, machine: Machine) -> Machine:
     """The machine of `explicit`'s form that a minimised machine stands for.
 
-    A minimised node holds the outputs only; its edges carry the lists of
+    A minimised state holds the outputs only; its transitions carry the
     `inputs` on which they are taken, and `initial_inputs` the inputs on which
     a reset lands in it.  A state of the unfolded machine is (node, last inputs,
     hidden values): variables hidden by the minimisation (the compiler's
     monitors) are recomputed along the play from the constraints that define
     them (their initial values from theta_s, their next values from the
     guarantees that read them primed), which must determine them; a machine
-    whose hidden variables are not determined raises ValueError.  `node` on each
-    unfolded node names the minimised node it comes from."""
+    whose hidden variables are not determined raises ValueError.  `origin` of each
+    unfolded state names the minimised state it comes from."""
     b = game.bdd
-    hidden = [game.var(h) for h in machine.graph.get("hidden", ())]
+    hidden = [game.var(h) for h in machine.hidden]
     h_next = {n for v in hidden for n in v.next_bits}
     # the guarantees that say what the hidden variables' next values are
     defs = b.true
@@ -266,7 +274,7 @@ def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
     encoded: dict = {}  # (variable, value, primed) -> its bits: encode each value once
 
     def bits(values: dict, primed: bool = False) -> dict:
-        out = {}
+        out: dict[str, bool] = {}
         for v in game.variables:
             if v.name in values:
                 key = (v.name, values[v.name], primed)
@@ -286,36 +294,43 @@ def expand_minimized(game: Game, machine: nx.DiGraph) -> nx.DiGraph:
                              f"guarantees do not determine their {what} values")
         return ok[0] if ok else choices[0]  # none: the check reports the broken guarantee
 
-    out = nx.DiGraph(**{k: v for k, v in machine.graph.items() if k != "minimized"})
     ids: dict = {}
     queue: deque = deque()
+    found: list[list] = []  # per unfolded state: [minimised state, values, initial]
+    trans: list[tuple[Transition, ...]] = []
 
     def node(n, values: dict, initial: bool) -> int:
         key = (n, tuple(values[v.name] for v in game.variables))
         k = ids.get(key)
         if k is None:
             k = ids[key] = len(ids)
-            out.add_node(k, state=values, node=n, goal=machine.nodes[n].get("goal", 0),
-                         initial=initial)
+            found.append([n, values, initial])
             queue.append(k)
         elif initial:
-            out.nodes[k]["initial"] = True
+            found[k][2] = True
         return k
 
-    for n in machine.nodes:
-        for a in machine.nodes[n].get("initial_inputs", ()):
-            shown = {**a, **machine.nodes[n]["state"]}
+    for n, s in enumerate(machine.states):
+        for a in s.initial_inputs:
+            shown = {**a, **s.values}
             h = determined(game.sys_init, bits(shown), "initial")
             node(n, {v.name: {**shown, **h}.get(v.name) for v in game.variables}, True)
     while queue:
         k = queue.popleft()
-        n, here = out.nodes[k]["node"], out.nodes[k]["state"]
+        n, here, _initial = found[k]
         cur = bits(here) if hidden else {}
-        for v in machine.successors(n):
-            for a in machine.edges[n, v].get("inputs", ()):
-                shown = {**a, **machine.nodes[v]["state"]}
+        targets: dict[int, None] = {}  # in the order first reached, each once
+        for t in machine.transitions[n]:
+            for a in t.inputs:
+                shown = {**a, **machine.states[t.target].values}
                 # nothing hidden (no monitors): nothing to recompute
                 h = determined(defs, {**cur, **bits(shown, True)}, "next") if hidden else {}
                 values = {w.name: {**shown, **h}.get(w.name) for w in game.variables}
-                out.add_edge(k, node(v, values, False))
-    return out
+                targets.setdefault(node(t.target, values, False))
+        trans.append(tuple(Transition(v) for v in targets))
+    return Machine(spec=machine.spec, init=machine.init,
+                   variables=tuple(v.name for v in game.variables), inputs=machine.inputs,
+                   outputs=tuple(v.name for v in game.variables if v.owner == "sys"),
+                   states=tuple(State(values, (machine.states[n].goal,), initial, origin=n)
+                                for n, values, initial in found),
+                   transitions=tuple(trans))

@@ -12,12 +12,14 @@ from dataclasses import dataclass, field
 
 from specc.compiler import Game, Variable
 
+from .initial import InitSemantics
+
 __all__ = ["CHECKS", "NODE", "MEMORY", "Counterexample", "CheckResult", "Verification",
            "VerificationError"]
 
 CHECKS = ("wellformed", "initial", "moves", "safety", "fairness")
-NODE = "__node"  # key of the machine node in explicit counterexample states
-MEMORY = "__goal"  # key of the goal label (`goal` node attribute) in them
+NODE = "__node"  # key of the machine's state id in explicit counterexample states
+MEMORY = "__goal"  # key of the goal label (a machine state's `goal`) in them
 
 
 # ---- results ----------------------------------------------------------------------
@@ -72,7 +74,7 @@ class Verification:
     """The outcome of every check (`CHECKS`) on one strategy or machine."""
 
     subject: str  # "symbolic strategy" or "explicit machine"
-    init_semantics: str
+    init_semantics: InitSemantics
     checks: dict[str, CheckResult]
     stats: dict = field(default_factory=dict)
 
@@ -135,12 +137,11 @@ def _names(game: Game, side: str, part: str, n: int, extra: str) -> list[str]:
     return [f"{side} {part} #{k}" for k in range(n)]
 
 
-def _pick(b, u, bits) -> dict | None:
-    if u == b.false:
-        return None
+def _pick(b, u, bits) -> dict:
+    """One assignment of `bits` that satisfies `u` (callers pass a `u` that is not false)."""
     for a in b.pick_iter(u, bits):
         return dict(a)
-    return None  # pragma: no cover
+    raise ValueError("no assignment satisfies a false BDD")  # pragma: no cover
 
 
 def _cube(b, assignment: dict):
@@ -170,33 +171,39 @@ def _mem_value(memory: Variable | None, bits: dict, primed: bool = False):
     return sum(1 << k for k, n in enumerate(names) if bits.get(n, False))
 
 
-def _initial_coverage(game: Game, good, sem: str, *, owner: str,
+def _initial_coverage(game: Game, good, sem: InitSemantics, *, owner: str,
                       noun: str) -> "CheckResult | None":
     """Does `good` (over x, y: the initial states a controller offers that both
     initial conditions allow) cover the initial condition of the reading `sem`
     (`verify.py`, check `initial`)?  The failed `CheckResult`, or None.  `owner`
-    and `noun` word the messages ("machine", "initial node")."""
+    and `noun` word the messages ("machine", "initial node").  The reading's
+    quantifier structure (`InitSemantics`) says what covering means."""
     b = game.bdd
     te, ts = game.env_init, game.sys_init
-    if sem == "forall-exists":
-        miss = te & ~b.exist(game.y, good)
-        if miss != b.false:
-            x = game.decode(_pick(b, miss, game.x))
+    if sem.sys_first:
+        # exists y. forall x: one choice of initial outputs serves every initial input
+        if b.forall(game.x, ~te | good) & game.sys_dom == b.false:
             return CheckResult("initial", False, Counterexample(
-                f"initial inputs {_show(x)} allowed by the assumptions have no {noun} ({sem})"))
-    elif sem == "forall-forall":
+                f"no initial outputs of the {owner} serve every initial input ({sem})"))
+    elif not sem.env_universal:
+        # exists x y: one initial state will do
+        if good == b.false:
+            return CheckResult("initial", False, Counterexample(
+                f"the {owner} has no {noun.replace(' of the controller', '')} allowed by both "
+                f"initial conditions ({sem})"))
+    elif sem.sys_universal:
+        # forall x y: every initial state both conditions allow
         miss = te & ts & ~good
         if miss != b.false:
             s = game.decode(_pick(b, miss, game.x + game.y))
             return CheckResult("initial", False, Counterexample(
                 f"the initial state {_show(s)} allowed by both initial conditions is not an "
                 f"{noun} ({sem})"))
-    elif sem == "exists-forall":
-        if b.forall(game.x, ~te | good) & game.sys_dom == b.false:
+    else:
+        # forall x. exists y: every initial input, with some initial output
+        miss = te & ~b.exist(game.y, good)
+        if miss != b.false:
+            x = game.decode(_pick(b, miss, game.x))
             return CheckResult("initial", False, Counterexample(
-                f"no initial outputs of the {owner} serve every initial input ({sem})"))
-    elif good == b.false:
-        return CheckResult("initial", False, Counterexample(
-            f"the {owner} has no {noun.replace(' of the controller', '')} allowed by both "
-            f"initial conditions ({sem})"))
+                f"initial inputs {_show(x)} allowed by the assumptions have no {noun} ({sem})"))
     return None

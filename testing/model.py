@@ -52,10 +52,8 @@ import os
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
-from specc.compiler import Game, SpecMonitor, compile_spec
-from specc.lang import SpeccUsageError
-from specc.lang.formats import format_for, parse_as
-from specc.synth import solve
+from specc.compiler import Game, SpecMonitor
+from specc.synth import pipeline, solve
 
 __all__ = ["SpecModel", "Move", "load", "model_of"]
 
@@ -159,7 +157,7 @@ class SpecModel:
             reach = new
 
     @staticmethod
-    def _bit_map(v) -> list:
+    def _bit_map(v) -> tuple[list[dict[str, bool]], int]:
         """code -> {bit: value} for one variable (codes as the monitor keeps them)."""
         lo = v.lo if v.kind == "int" else 0
         size = 2 if v.kind == "bool" else (len(v.values) if v.kind == "enum" else v.hi - v.lo + 1)
@@ -178,7 +176,8 @@ class SpecModel:
         bits = self._xp if primed else self._x
         moves = []
         for a in b.pick_iter(u, bits):
-            vals, codes = {}, []
+            vals: dict[str, bool | int | str] = {}
+            codes: list[int] = []  # (a bool code is a bool)
             for v in self.inputs:
                 names = v.next_bits if primed else v.bits
                 code = sum(1 << i for i, n in enumerate(names) if a.get(n, False))
@@ -320,17 +319,9 @@ class SpecModel:
 
 def load(path: str | os.PathLike, *, defines: Mapping[str, int | bool] | None = None,
          fmt: str | None = None, backend: str = "cudd") -> SpecModel:
-    """Read and compile the spec at `path` (.gr1 or Slugs' formats) into a `SpecModel`."""
-    path = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
-    except UnicodeDecodeError as e:
-        raise SpeccUsageError(f"cannot read {path}: not UTF-8 text ({e.reason})") from None
-    spec = parse_as(fmt or format_for(path), text, path)
-    return SpecModel(compile_spec(spec, defines=dict(defines or {}), backend=backend))
+    """Read and compile the spec at `path` (.gr1 or Slugs' formats) into a `SpecModel`
+    (`synth.pipeline.load`: read as the CLI reads it, with the same errors)."""
+    return SpecModel(pipeline.load(path, fmt=fmt, defines=defines, backend=backend).game)
 
 
 _CACHE: dict[int, SpecModel] = {}

@@ -155,6 +155,8 @@ class ClosedLoop:
 
     def step(self, move: Move) -> None:
         prev = self.key
+        if prev is None:  # the callers step only from a judged state (`accepts`)
+            raise RuntimeError("ClosedLoop.step without a current state")
         y = self._call(self.ctl.step, move, "step")
         yk = self._outputs_key(y)
         ck = (prev, move.codes, yk)

@@ -40,10 +40,9 @@ from specc.synth.interpret import InterpretedController
 from specc.synth.minimize import minimize
 from specc.synth.strategy import explicit, extract
 
+from conftest import ROOT, SMALL, compile_example
 from specgen import specs
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-EXAMPLES = ["arbiter.gr1", "grid_robot.gr1", "until.gr1"]
 GCC = shutil.which("gcc")
 needs_gcc = pytest.mark.skipif(GCC is None, reason="gcc is not installed")
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
@@ -54,7 +53,15 @@ STATUS = {0: "ok", 1: "assumption", 2: "not reset", 3: "null"}
 # ---- building every controller of a spec ---------------------------------------------
 
 def _strategy(text: str, name: str = "<spec>", init: str = "forall-exists", seed: int = 0):
-    game = compile_text(text, name)
+    return _solved(compile_text(text, name), init, seed)
+
+
+def _example(name: str):
+    """(game, strategy) of `examples/<name>`."""
+    return _solved(compile_example(name))
+
+
+def _solved(game, init: str = "forall-exists", seed: int = 0):
     sol = solve(game, init=init, early_stop=False, keep_iterates=True)
     if not sol.realizable:
         return game, None
@@ -169,9 +176,9 @@ def _domain(entry: dict, *, wide: bool) -> list:
 def _live(bundle: Bundle, node: int, legal: list[dict]) -> list[dict]:
     """The legal inputs after which the environment still has a legal move."""
     m = bundle.machine
-    names = m.graph["inputs"]
-    alive = {tuple(m.nodes[s]["state"][n] for n in names) for s in m.successors(node)
-             if m.out_degree(s) > 0}
+    names = m.inputs
+    alive = {tuple(m.states[s].values[n] for n in names) for s in m.successors(node)
+             if m.transitions[s]}
     return [x for x in legal if tuple(x[n] for n in names) in alive] or legal
 
 
@@ -192,9 +199,9 @@ def run_trace(bundle: Bundle, pick, length: int, *, live: bool = False) -> int:
         return 0
     if live:
         m = bundle.machine
-        names = m.graph["inputs"]
-        alive = {tuple(m.nodes[n]["state"][k] for k in names) for n in m
-                 if m.nodes[n]["initial"] and m.out_degree(n) > 0}
+        names = m.inputs
+        alive = {tuple(s.values[k] for k in names) for s, ts in zip(m.states, m.transitions)
+                 if s.initial and ts}
         starts = [x for x in starts if tuple(x[k] for k in names) in alive] or starts
     x = pick(starts)
     outs = {k: c.reset(x) for k, c in ctrls.items()}
@@ -230,14 +237,13 @@ def bundles(tmp_path_factory):
 
     def get(name: str) -> Bundle:
         if name not in cache:
-            path = ROOT / "examples" / name
-            game, strategy = _strategy(path.read_text(), str(path))
+            game, strategy = _example(name)
             cache[name] = Bundle(game, strategy, tmp_path_factory.mktemp(name.split(".")[0]))
         return cache[name]
     return get
 
 
-@pytest.mark.parametrize("name", EXAMPLES)
+@pytest.mark.parametrize("name", SMALL)
 @settings(max_examples=15, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
@@ -252,10 +258,9 @@ def _live_pick(rng: random.Random):
 
 def test_hsr_controllers_agree(tmp_path):
     """The HSR delivery controller (about 10,500 states): every form, a few long traces."""
-    path = ROOT / "examples" / "hsr_delivery.gr1"
-    game, strategy = _strategy(path.read_text(), str(path))
+    game, strategy = _example("hsr_delivery.gr1")
     b = Bundle(game, strategy, tmp_path)
-    assert b.machine.number_of_nodes() > 5000
+    assert len(b.machine.states) > 5000
     rng = random.Random(4)
     total = sum(run_trace(b, _live_pick(rng), 40, live=True) for _ in range(8))
     assert total >= 100
@@ -359,10 +364,9 @@ def _digest(texts) -> str:
     return h.hexdigest()
 
 
-@pytest.mark.parametrize("name", EXAMPLES)
+@pytest.mark.parametrize("name", SMALL)
 def test_generated_code_is_byte_identical_across_runs(name):
-    path = ROOT / "examples" / name
-    runs = [_texts(_strategy(path.read_text(), str(path))[1]) for _ in range(2)]
+    runs = [_texts(_example(name)[1]) for _ in range(2)]
     assert runs[0] == runs[1]
     for v in VARIANTS:
         for t in ("python", "c"):
@@ -371,15 +375,13 @@ def test_generated_code_is_byte_identical_across_runs(name):
 
 
 _PROCESS = r"""
-import hashlib, pathlib, sys
+import hashlib, sys
 sys.path.insert(0, {tests!r})
-from test_codegen import _digest, _strategy, _texts
+from test_codegen import _digest, _example, _texts
 from specc.codegen import generate
 for name in {names!r}:
-    path = pathlib.Path({root!r}) / "examples" / name
-    print(name, _digest(_texts(_strategy(path.read_text(), str(path))[1])))
-path = pathlib.Path({root!r}) / "examples" / "hsr_delivery.gr1"
-s = _strategy(path.read_text(), str(path))[1]
+    print(name, _digest(_texts(_example(name)[1])))
+s = _example("hsr_delivery.gr1")[1]
 for target in ("python", "c"):
     files = generate(s, target, form="symbolic").files
     print("hsr", target, hashlib.sha256("".join(files[k] for k in sorted(files)).encode()).hexdigest())
@@ -387,7 +389,7 @@ for target in ("python", "c"):
 
 
 def test_generated_code_is_byte_identical_across_processes():
-    code = _PROCESS.format(tests=str(ROOT / "tests"), names=EXAMPLES, root=str(ROOT))
+    code = _PROCESS.format(tests=str(ROOT / "tests"), names=SMALL)
     outs = []
     for seed in ("0", "4242"):
         env = {**os.environ, "PYTHONHASHSEED": seed}
@@ -396,7 +398,7 @@ def test_generated_code_is_byte_identical_across_processes():
         assert r.returncode == 0, r.stderr
         outs.append(r.stdout)
     assert outs[0] == outs[1]
-    assert outs[0].count("\n") == len(EXAMPLES) + 2
+    assert outs[0].count("\n") == len(SMALL) + 2
 
 
 # ---- C: warnings, sanitizers, status codes ------------------------------------------------

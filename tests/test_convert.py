@@ -48,6 +48,14 @@ def _verdicts(spec_ast) -> tuple[bool, bool]:
                  for i in ("forall-exists", "forall-forall"))
 
 
+_EXPORT = {"slugsin": to_slugsin, "structuredslugs": to_structuredslugs}
+
+
+def _through(fmt: str, spec_ast, file: str) -> tuple[bool, bool]:
+    """`_verdicts` of the spec exported to Slugs' format `fmt` and read back as `file`."""
+    return _verdicts(parse_as(fmt, _EXPORT[fmt](_gr1(spec_ast)), file))
+
+
 def _parts(g) -> list:
     return [g.env_init, g.sys_init, g.rho_env, g.rho_sys,
             *[u for _n, u in g.env_justice], *[u for _n, u in g.sys_justice]]
@@ -270,12 +278,10 @@ def test_structuredslugs_export_refuses_what_it_cannot_write():
 @given(specgen.specs(wide=True), st.sampled_from(["slugsin", "structuredslugs"]))
 def test_random_specs_keep_their_game_through_slugs_formats(text, fmt):
     spec = parse(text, "r.gr1")
-    gr1 = _gr1(spec)
     if fmt == "slugsin":
         _same_game_through_slugsin(spec)
     else:
-        back = parse_as(fmt, to_structuredslugs(gr1), "r.structuredslugs")
-        assert _verdicts(back) == _verdicts(spec)
+        assert _through(fmt, spec, "r.structuredslugs") == _verdicts(spec)
 
 
 @pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
@@ -283,16 +289,14 @@ def test_random_specs_keep_their_game_through_slugs_formats(text, fmt):
                          ids=[p.name for p in EXAMPLES])
 def test_examples_keep_their_verdicts_through_slugsin(path):
     spec = parse(path.read_text(encoding="utf-8"), str(path))
-    exported = to_slugsin(_gr1(spec))
-    assert _verdicts(parse_as("slugsin", exported, "x.slugsin")) == _verdicts(spec)
+    assert _through("slugsin", spec, "x.slugsin") == _verdicts(spec)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_examples_keep_their_verdicts_through_structuredslugs(path):
     spec = parse(path.read_text(encoding="utf-8"), str(path))
-    exported = to_structuredslugs(_gr1(spec))
-    assert _verdicts(parse_as("structuredslugs", exported, "x.ss")) == _verdicts(spec)
+    assert _through("structuredslugs", spec, "x.ss") == _verdicts(spec)
 
 
 def test_hsr_example_keeps_its_game_through_slugsin():
@@ -319,24 +323,26 @@ def _fmt(path: str) -> str:
 _PLAIN = _rows()
 
 
+def _round_trip(row: dict, fmt: str) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
+    """(specc's verdicts on the corpus file of `row` converted to `.gr1`, then to `fmt`,
+    Slugs' verdicts on the file)."""
+    text = (CORPUS / row["path"]).read_text(encoding="utf-8")
+    gr1_text = to_gr1(_fmt(row["path"]), text, row["path"])
+    got = _through(fmt, parse(gr1_text, "converted.gr1"), f"round-trip.{fmt}")
+    want = tuple(row[c] == "realizable" for c in ("slugs_verdict", "slugs_robotics_verdict"))
+    return got, want
+
+
 @pytest.mark.parametrize("row", _PLAIN, ids=[r["path"] for r in _PLAIN])
 def test_corpus_round_trip_through_gr1_and_slugsin_keeps_slugs_verdicts(row):
-    fmt = _fmt(row["path"])
-    gr1_text = to_gr1(fmt, (CORPUS / row["path"]).read_text(encoding="utf-8"), row["path"])
-    slugsin = to_slugsin(_gr1(parse(gr1_text, "converted.gr1")))
-    got = _verdicts(parse_as("slugsin", slugsin, "round-trip.slugsin"))
-    want = tuple(row[c] == "realizable" for c in ("slugs_verdict", "slugs_robotics_verdict"))
+    got, want = _round_trip(row, "slugsin")
     assert got == want, f"{row['path']}: (forall-exists, forall-forall) {got}, Slugs {want}"
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("row", _PLAIN, ids=[r["path"] for r in _PLAIN])
 def test_corpus_round_trip_through_gr1_and_structuredslugs_keeps_slugs_verdicts(row):
-    fmt = _fmt(row["path"])
-    gr1_text = to_gr1(fmt, (CORPUS / row["path"]).read_text(encoding="utf-8"), row["path"])
-    structured = to_structuredslugs(_gr1(parse(gr1_text, "converted.gr1")))
-    got = _verdicts(parse_as("structuredslugs", structured, "round-trip.structuredslugs"))
-    want = tuple(row[c] == "realizable" for c in ("slugs_verdict", "slugs_robotics_verdict"))
+    got, want = _round_trip(row, "structuredslugs")
     assert got == want
 
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import pathlib
 
 import pytest
 
@@ -10,7 +9,7 @@ from specc.cli import main
 from specc.compiler import compile_text
 from specc.synth import deadlock, solve
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from conftest import EXAMPLES, compile_example
 
 # the system starts with !y and wins by answering y: no next input satisfies `stuck`
 # (a dead *initial* state would be the vacuity warning's business: test_vacuity.py)
@@ -31,8 +30,12 @@ guarantee always y <-> a
 """
 
 
-def _check(text, name="t.gr1", init="forall-exists"):
-    g = compile_text(text, name)
+def _check(text, init="forall-exists"):
+    return _deadlock(compile_text(text, "t.gr1"), init)
+
+
+def _deadlock(g, init="forall-exists"):
+    """(realizable?, the deadlock finding or None) of the game `g`."""
     sol = solve(g, init=init, early_stop=True)
     return sol.realizable, deadlock.check(g, sol)
 
@@ -46,8 +49,7 @@ def test_a_spec_won_only_by_deadlock_is_reported():
 def test_honest_specs_are_not_reported():
     assert _check(HONEST) == (True, None)
     for name in ("arbiter.gr1", "grid_robot.gr1", "until.gr1", "sea_hop.gr1"):
-        path = ROOT / "examples" / name
-        ok, d = _check(path.read_text(), str(path))
+        ok, d = _deadlock(compile_example(name))
         assert ok and d is None, name
 
 
@@ -61,8 +63,8 @@ def test_hsr_spec_needs_the_deadlock(capsys):
     # flags, and in some plays the winning strategy answers so that none of the next
     # inputs keeps them (e.g. `arriving` at 0 after a successful drop-off:
     # d3_first_try against reset)
-    path = ROOT / "examples" / "hsr_delivery.gr1"
-    ok, d = _check(path.read_text(), str(path))
+    path = EXAMPLES / "hsr_delivery.gr1"
+    ok, d = _deadlock(compile_example(path.name))
     assert ok and d is not None and d.witness is not None
     assert main(["check", str(path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -78,7 +80,7 @@ def test_every_reading(init):
 
 
 def test_the_check_can_be_skipped(capsys):
-    path = str(ROOT / "examples" / "hsr_delivery.gr1")
+    path = str(EXAMPLES / "hsr_delivery.gr1")
     assert main(["check", path, "--json", "--no-deadlock-check"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["env_deadlock_needed"] is None and "deadlock check" not in out["timings_s"]

@@ -1,5 +1,4 @@
 """DOT pictures of strategies: deterministic, labelled in spec names, summaries, rendering."""
-import pathlib
 import re
 import shutil
 
@@ -15,14 +14,13 @@ from specc.synth import solve
 from specc.synth.minimize import minimize
 from specc.synth.strategy import explicit, extract
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-SMALL = ["arbiter.gr1", "grid_robot.gr1", "until.gr1"]
+from conftest import SMALL, compile_example
+
 HAVE_DOT = shutil.which("dot") is not None
 
 
 def _example(name):
-    path = ROOT / "examples" / name
-    g = compile_text(path.read_text(), str(path))
+    g = compile_example(name)
     return g, explicit(extract(g, solve(g)))
 
 
@@ -43,7 +41,7 @@ def test_labels_are_in_spec_names():
     # every move is labelled inputs / outputs, Booleans as x or !x
     assert 'reset -> 0 [label="!r[1] !r[2] !r[3] / !g[1] !g[2] !g[3]"]' in src
     edges = [line for line in src.splitlines() if "->" in line and not line.strip().startswith("reset")]
-    assert len(edges) == m.number_of_edges()
+    assert len(edges) == m.size.transitions
     assert all(" / " in e for e in edges)
     assert "__" not in src  # monitor variables stay out of the labels ...
     assert "__" in to_dot(m, g, show_monitors=True)  # ... unless asked for
@@ -83,13 +81,13 @@ def test_cubes_cover_exactly(keys):
 def test_large_machines_are_summarised():
     g, m = _example("arbiter.gr1")
     src = to_dot(m, g, max_nodes=20)
-    assert f"machine of {m.number_of_nodes()} nodes, grouped by" in src
+    assert f"machine of {len(m.states)} nodes, grouped by" in src
     # one box per group, and the counts add up
     counts = re.findall(r'^\tg\d+ \[label="[^"]*\\n(\d+) nodes?"', src, re.M)
-    assert counts and sum(map(int, counts)) == m.number_of_nodes()
+    assert counts and sum(map(int, counts)) == len(m.states)
     moves = sum(int(line.split('label="')[1].split()[0]) for line in src.split("\n")
                 if "->" in line and "move" in line)
-    assert moves == m.number_of_edges()
+    assert moves == m.size.transitions
 
 
 def test_group_by_a_chosen_variable():

@@ -41,12 +41,11 @@ import pytest
 
 from specc.cli import main as cli_main
 from specc.compiler import compile_text, make_backend
-from specc.synth import check_initial, solve
+from specc.synth import DEFAULT_INIT, check_initial, solve
 
+from conftest import EXAMPLES, ROOT, compile_example
 from corpora import SLUGS
 
-ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = ROOT / "examples"
 HSR = EXAMPLES / "hsr_delivery.gr1"
 LITERAL = ROOT / "tests" / "data" / "hsr_delivery_slugs_literal.gr1"
 SLUGSIN = SLUGS / "rschloss123-reactive_syntheis" / "hri_reactive_synthesis" / "delivery.slugsin"
@@ -78,8 +77,14 @@ def _check(path: Path, *args: str) -> int:
     return cli_main(["check", str(path), *args])
 
 
+def _compile(text: str, file: str = "<input>", **kw):
+    """The game of an HSR spec, without the range check (a quarter of the time; the
+    examples' checks run in `test_examples_compile_without_warnings`)."""
+    return compile_text(text, file, check_ranges=False, **kw)
+
+
 def _realizable(text: str, defines=None, **kw) -> bool:
-    game = compile_text(text, defines=defines or {}, check_ranges=False)
+    game = _compile(text, defines=defines or {})
     return solve(game, early_stop=True, **kw).realizable
 
 
@@ -128,11 +133,9 @@ class _Pair:
     def __init__(self, idiomatic_text: str, defines=None):
         d = {"BL_INIT_LO": 0, "BL_INIT_HI": 30, **(defines or {})}
         self.bdd = make_backend("cudd")
-        self.gi = compile_text(idiomatic_text, "hsr_delivery.gr1", defines=d,
-                               backend=self.bdd, check_ranges=False)
-        self.gl = compile_text(_text(LITERAL), "literal.gr1",
-                               defines={"BL_INIT_LO": 0, "BL_INIT_HI": 30},
-                               backend=self.bdd, check_ranges=False)
+        self.gi = _compile(idiomatic_text, "hsr_delivery.gr1", defines=d, backend=self.bdd)
+        self.gl = _compile(_text(LITERAL), "literal.gr1",
+                           defines={"BL_INIT_LO": 0, "BL_INIT_HI": 30}, backend=self.bdd)
         self.renaming = {}
         for v in self.gi.variables:
             w = self.gl.var(HSR_MAP[v.name])
@@ -184,7 +187,7 @@ def _sweep(game, winning) -> dict[int, bool]:
     bl = game.var("BL" if "BL" in {v.name for v in game.variables} else "workload")
     for k in range(bl.lo, bl.hi + 1):
         g = _Restricted(game, game.env_init & game.encode({bl.name: k}))
-        out[k] = check_initial(g, winning, "forall-exists")[0]
+        out[k] = check_initial(g, winning, DEFAULT_INIT)[0]
     return out
 
 
@@ -210,7 +213,7 @@ def test_single_backlog_compile_is_a_slice(pair, k):
     # compiling with -D BL_INIT_LO=k -D BL_INIT_HI=k gives the open-range env init
     # with BL = k conjoined: the sweep above is about the same games as the CLI's
     for path, game, name in ((HSR, pair.gi, "BL"), (LITERAL, pair.gl, "workload")):
-        g = compile_text(_text(path), defines=_bl(k), backend=pair.bdd, check_ranges=False)
+        g = _compile(_text(path), defines=_bl(k), backend=pair.bdd)
         assert g.env_init == game.env_init & game.encode({name: k})
 
 
@@ -246,7 +249,7 @@ def test_the_game_comparison_sees_a_change(old, new, part):
 
 def test_backlog_zero_is_vacuous():
     for path in (HSR, LITERAL):
-        g = compile_text(_text(path), defines=_bl(0), check_ranges=False)
+        g = _compile(_text(path), defines=_bl(0))
         b = g.bdd
         start = g.env_init & g.sys_init
         assert start != b.false
@@ -269,8 +272,8 @@ def test_backlog_zero_thesis_reading():
     # the variant suggested in the example's comment: the human may start waiting
     text = _text(HSR)
     assert "  init work\n" in text
-    g = compile_text(text.replace("  init work\n", "  init work, wait\n"),
-                     defines={"BL_INIT_LO": 0, "BL_INIT_HI": 30}, check_ranges=False)
+    g = _compile(text.replace("  init work\n", "  init work, wait\n"),
+                 defines={"BL_INIT_LO": 0, "BL_INIT_HI": 30})
     verdicts = _sweep(g, solve(g).winning)
     assert {k for k, ok in verdicts.items() if ok} == set(range(9, 27))
 
@@ -339,7 +342,7 @@ def _slugsin_formula(line: str, bdd):
 
 
 def test_literal_is_the_authors_compiled_slugsin():
-    g = compile_text(_text(LITERAL), check_ranges=False)  # BL_init 9..26, as in the file
+    g = _compile(_text(LITERAL))  # BL_init 9..26, as in the file
     b = g.bdd
     sec = _slugsin_sections(SLUGSIN)
 
@@ -401,5 +404,5 @@ def test_example_verdicts(name, defines, code):
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.gr1")), ids=lambda p: p.name)
 def test_examples_compile_without_warnings(path):
-    game = compile_text(_text(path), str(path))
+    game = compile_example(path.name)
     assert [w.message for w in game.warnings] == []

@@ -454,29 +454,39 @@ def test_cli_answers_with_exit_2_and_a_located_message(tmp_path_factory, capsys,
 
 # ---- targeted robustness cases ------------------------------------------------------------------
 
-@pytest.mark.parametrize("text", [
-    "", " ", "\n\n", "#", "//", "\x00", "\ufeffguarantee true", "guarantee \u00e9",
-    "env", "env x", "env x :", "sys ts", "guarantee", "guarantee (", "guarantee )",
-    "guarantee x'''", "guarantee next(", "guarantee 99999999999999999999999999 = 1",
-    "sys x : 0..99999999999999999999", "const N = 1 / 0", "guarantee 1 % 0 = 0",
-    "sys x : bool\nguarantee " + "!" * 10000 + "x",
+# odd texts that are specs (empty, huge numbers, deep parentheses, degenerate types) ...
+ODD_ACCEPTED = [
+    "", " ", "\n\n", "#", "//", "guarantee 99999999999999999999999999 = 1",
+    "sys x : 0..99999999999999999999",
     "sys x : bool\nguarantee " + "(" * 10000 + "x" + ")" * 10000,
+    "sys ts t : 0..1000000000 { }",
+    "env ts t : {a} { edge a -> a when t' = a }",
+    "sys x : {a}\nsys y : {a}\nguarantee x = a & a = y & a = a",
+    "sys o[0..1] : bool\nguarantee (o)[0]",
+]
+# ... and odd texts that are not, which must be refused with a located SpeccError
+ODD_REFUSED = [
+    "\x00", "\ufeffguarantee true", "guarantee \u00e9",
+    "env", "env x", "env x :", "sys ts", "guarantee", "guarantee (", "guarantee )",
+    "guarantee x'''", "guarantee next(", "const N = 1 / 0", "guarantee 1 % 0 = 0",
+    "sys x : bool\nguarantee " + "!" * 10000 + "x",
     "sys x : bool\nguarantee x" + " -> x" * 10000,
     "sys x : 0..3\nguarantee always x' = x" + " + 1" * 10000,
     "guarantee " + "forall i in 0..0: " * 300 + "true",
     "sys x : bool\n" + "".join(f"define d{k} := d{k - 1} & x\n" if k else "define d0 := x\n"
                                for k in range(2000)) + "guarantee d1999",
-    "sys ts t : 0..1000000000 { }",
-    "env ts t : {a} { edge a -> a when t' = a }",
-    "sys x : {a}\nsys y : {a}\nguarantee x = a & a = y & a = a",
     "sys o[0..1][0..1] : bool\nguarantee o[0][0][0]",
-    "sys o[0..1] : bool\nguarantee (o)[0]",
     "guarantee (1)[0]",
     "guarantee true.x",
     "sys x : bool\nguarantee x(x)(x)",
-])
-def test_odd_inputs_raise_only_specc_errors(text):
-    pipeline(text)
+]
+
+
+@pytest.mark.parametrize("text, refused", [(t, False) for t in ODD_ACCEPTED]
+                         + [(t, True) for t in ODD_REFUSED])
+def test_odd_inputs_raise_only_specc_errors(text, refused):
+    err, _bits = pipeline(text)
+    assert (err is not None) == refused, err or "accepted; it must be refused"
 
 
 def test_large_variable_ranges_are_cheap():

@@ -3,15 +3,14 @@
 `tests/corpus/gr1experiments/` holds them in slugsin, unchanged; every instance is
 realizable under Slugs' default reading (its README, with Slugs' times).  The small
 instances run in the default test run (each well under 5 s), all the others in the slow
-run (`pytest -m slow`), except the 22 that need more than two minutes each (as they do,
-and more, for Slugs: jcss12_5 takes Slugs 284 s and specc 26 s); those run only with
-`SPECC_GR1X_ALL=1` set.  `bench/corpus.py` prints specc's and Slugs' times side by side.
+run (`pytest -m slow`), among them the 22 that need more than two minutes each with specc
+(`synt15_128`, `synt15_160`, `genbuf_50` to `genbuf_100`, `jcss12_10` to `jcss12_25`; as
+they do, and more, for Slugs: jcss12_5 takes Slugs 284 s and specc 26 s).  `-k` leaves
+instances out of a run.  `bench/corpus.py` prints specc's and Slugs' times side by side.
 """
 from __future__ import annotations
 
 import json
-import os
-import pathlib
 import re
 
 import pytest
@@ -20,13 +19,8 @@ from specc.cli import main
 
 from corpora import GR1EXPERIMENTS
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
 GR1X = GR1EXPERIMENTS
 SMALL = {"synt15_2", "synt15_4", "genbuf_3", "genbuf_5", "jcss12_2"}
-# more than 120 s each with specc (bench/corpus.py, 2 cores)
-HUGE = {"synt15_128", "synt15_160", "genbuf_50", "genbuf_65", "genbuf_80", "genbuf_100"} | {
-    f"jcss12_{n}" for n in range(10, 26)}
-_ALL = os.environ.get("SPECC_GR1X_ALL") == "1"
 
 
 def _instances():
@@ -35,8 +29,6 @@ def _instances():
     out = []
     for p in files:
         marks = [] if p.stem in SMALL else [pytest.mark.slow]
-        if p.stem in HUGE and not _ALL:
-            marks.append(pytest.mark.skip(reason="over two minutes; set SPECC_GR1X_ALL=1"))
         out.append(pytest.param(p, id=p.stem, marks=marks))
     return out
 

@@ -1,5 +1,5 @@
 """Minimisation of explicit strategies: same behaviour, never larger, idempotent, minimal."""
-import pathlib
+import dataclasses
 
 import networkx as nx
 import pytest
@@ -9,24 +9,27 @@ from hypothesis import strategies as st
 import specgen
 from specc.compiler import compile_text
 from specc.synth import solve
+from specc.synth.machine import Transition
 from specc.synth.minimize import MachinesDiffer, check_equivalent, minimize, size, size_report
 from specc.synth.strategy import explicit, extract
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-SMALL = ["arbiter.gr1", "grid_robot.gr1", "until.gr1"]
+from conftest import SMALL, compile_example
 
 
-def _machine(text, *, seed=0, init="forall-exists", file="<input>"):
-    g = compile_text(text, file)
+def _solved(g, *, seed=0, init="forall-exists"):
+    """(g, its explicit machine), the machine None if `g` is unrealizable."""
     sol = solve(g, init=init)
     if not sol.realizable:
         return g, None
     return g, explicit(extract(g, sol, seed=seed))
 
 
+def _machine(text, *, seed=0, init="forall-exists"):
+    return _solved(compile_text(text), seed=seed, init=init)
+
+
 def _example(name):
-    path = ROOT / "examples" / name
-    return _machine(path.read_text(), file=str(path))
+    return _solved(compile_example(name))
 
 
 # ---- an independent reference: a simulator and Moore's naive refinement -------------
@@ -36,28 +39,37 @@ def _key(values: dict, names) -> tuple:
 
 
 def _moves(m, n):
-    """{input key: successor} of node n, read directly off the graph."""
-    inputs = m.graph["inputs"]
-    if m.graph.get("minimized"):
-        return {_key(d, inputs): v for v in m.successors(n) for d in m.edges[n, v]["inputs"]}
-    return {_key(m.nodes[v]["state"], inputs): v for v in m.successors(n)}
+    """{input key: successor} of node n, read directly off the machine's fields."""
+    inputs = m.inputs
+    if m.minimized:
+        return {_key(d, inputs): t.target for t in m.transitions[n] for d in t.inputs}
+    return {_key(m.states[t.target].values, inputs): t.target for t in m.transitions[n]}
 
 
 def _resets(m):
-    inputs = m.graph["inputs"]
+    inputs = m.inputs
     out = []
-    for n in sorted(m):
-        if m.graph.get("minimized"):
-            out += [(_key(d, inputs), n) for d in m.nodes[n]["initial_inputs"]]
-        elif m.nodes[n]["initial"]:
-            out.append((_key(m.nodes[n]["state"], inputs), n))
+    for n, s in enumerate(m.states):
+        if m.minimized:
+            out += [(_key(d, inputs), n) for d in s.initial_inputs]
+        elif s.initial:
+            out.append((_key(s.values, inputs), n))
     return out
+
+
+def _nodes(m):
+    return range(len(m.states))
+
+
+def _edges(m):
+    """(u, v, inputs) of every transition, sorted."""
+    return sorted((u, t.target, t.inputs) for u, ts in enumerate(m.transitions) for t in ts)
 
 
 def run(m, trace, outputs=None):
     """The answers of `m` to reset(trace[0]), step(trace[1]), ...; None once refused."""
-    outputs = outputs or m.graph["outputs"]
-    inputs = m.graph["inputs"]
+    outputs = outputs or m.outputs
+    inputs = m.inputs
     node = None
     answers = []
     for k, x in enumerate(trace):
@@ -69,41 +81,42 @@ def run(m, trace, outputs=None):
         if node is None:
             answers.append(None)
             break
-        answers.append(_key(m.nodes[node]["state"], outputs))
+        answers.append(_key(m.states[node].values, outputs))
     return answers
 
 
 def moore_classes(m, outputs=None) -> int:
     """The number of classes of the coarsest stable partition, by Moore's naive rounds."""
-    outputs = outputs or m.graph["outputs"]
-    cls = {n: (_key(m.nodes[n]["state"], outputs), frozenset(_moves(m, n))) for n in m}
+    outputs = outputs or m.outputs
+    cls = {n: (_key(m.states[n].values, outputs), frozenset(_moves(m, n))) for n in _nodes(m)}
     while True:
-        sig = {n: (cls[n], frozenset((a, cls[v]) for a, v in _moves(m, n).items())) for n in m}
+        sig = {n: (cls[n], frozenset((a, cls[v]) for a, v in _moves(m, n).items()))
+               for n in _nodes(m)}
         if len(set(sig.values())) == len(set(cls.values())):
             return len(set(cls.values()))
         cls = sig
 
 
 def _same_graph(a, b):
-    assert [a.nodes[n]["state"] for n in a] == [b.nodes[n]["state"] for n in b]
-    assert [a.nodes[n]["initial_inputs"] for n in a] == [b.nodes[n]["initial_inputs"] for n in b]
-    assert [a.nodes[n]["goals"] for n in a] == [b.nodes[n]["goals"] for n in b]
-    assert sorted(a.edges(data="inputs")) == sorted(b.edges(data="inputs"))
+    assert [s.values for s in a.states] == [s.values for s in b.states]
+    assert [s.initial_inputs for s in a.states] == [s.initial_inputs for s in b.states]
+    assert [s.goals for s in a.states] == [s.goals for s in b.states]
+    assert _edges(a) == _edges(b)
 
 
 def _check_all(m, **kw):
     mm = minimize(m, **kw)
-    outs = mm.graph["outputs"]
+    outs = list(mm.outputs)
     check_equivalent(m, mm, outputs=outs)
-    assert size(mm)["states"] <= size(m)["states"]
-    assert size(mm)["transitions"] <= size(m)["transitions"]
-    assert mm.number_of_nodes() == moore_classes(m, outs), "not the coarsest partition"
+    assert size(mm).states <= size(m).states
+    assert size(mm).transitions <= size(m).transitions
+    assert len(mm.states) == moore_classes(m, outs), "not the coarsest partition"
     again = minimize(mm)
     _same_graph(mm, again)
     check_equivalent(mm, again)
     # every class is a set of equivalent nodes of the original, and the classes partition it
-    members = sorted(n for c in mm for n in mm.nodes[c]["members"])
-    assert members == sorted(m)
+    members = sorted(n for c in mm.states for n in c.members)
+    assert members == list(_nodes(m))
     return mm
 
 
@@ -113,19 +126,19 @@ def _check_all(m, **kw):
 def test_examples_minimise_to_an_equivalent_machine(name):
     _g, m = _example(name)
     mm = _check_all(m)
-    assert mm.graph["minimized"] and mm.graph["sizes"]["before"] == size(m)
-    assert mm.graph["sizes"]["after"] == size(mm)
+    assert mm.minimized and mm.sizes.before == size(m)
+    assert mm.sizes.after == size(mm)
     hidden = _check_all(m, hide_monitors=True)
-    assert not any(o.startswith("__") for o in hidden.graph["outputs"])
-    assert hidden.number_of_nodes() <= mm.number_of_nodes()
+    assert not any(o.startswith("__") for o in hidden.outputs)
+    assert len(hidden.states) <= len(mm.states)
 
 
 @pytest.mark.parametrize("name", SMALL)
 def test_minimisation_is_deterministic(name):
     a = minimize(_example(name)[1])
     b = minimize(_example(name)[1])
-    assert list(a.nodes(data=True)) == list(b.nodes(data=True))
-    assert list(a.edges(data=True)) == list(b.edges(data=True))
+    assert a.states == b.states
+    assert a.transitions == b.transitions
 
 
 REDUNDANT = """
@@ -145,27 +158,27 @@ guarantee always b' = 0
 def test_redundant_states_are_merged():
     _g, m = _machine(REDUNDANT)
     # explicit: (r, a, goal) with a = r after the first step, two goals, plus the resets
-    assert m.number_of_nodes() > 2
+    assert len(m.states) > 2
     mm = _check_all(m)
     # what is left: "a is false" and "a is true"
-    assert mm.number_of_nodes() == 2
-    assert sorted(mm.nodes[n]["state"]["a"] for n in mm) == [False, True]
-    assert size_report(mm).startswith(f"explicit machine: {m.number_of_nodes()} states")
-    for n in mm:
+    assert len(mm.states) == 2
+    assert sorted(s.values["a"] for s in mm.states) == [False, True]
+    assert size_report(mm).startswith(f"explicit machine: {len(m.states)} states")
+    for ts in mm.transitions:
         # every input leads to the node holding the copied value
-        for v in mm.successors(n):
-            assert {d["r"] for d in mm.edges[n, v]["inputs"]} == {mm.nodes[v]["state"]["a"]}
+        for t in ts:
+            assert {d["r"] for d in t.inputs} == {mm.states[t.target].values["a"]}
 
 
 def test_initial_nodes_merge_with_later_ones_and_keep_their_reset():
     _g, m = _machine(REDUNDANT)
     mm = minimize(m)
-    resets = {tuple(d.items()) for n in mm for d in mm.nodes[n]["initial_inputs"]}
+    resets = {tuple(d.items()) for s in mm.states for d in s.initial_inputs}
     assert resets == {(("r", False),), (("r", True),)}
     # the initial output is !a whatever r is, so both resets land in the "!a" node,
     # which later steps also reach
-    (start,) = [n for n in mm if mm.nodes[n]["initial"]]
-    assert mm.nodes[start]["state"]["a"] is False and mm.in_degree(start) > 0
+    (start,) = [n for n, s in enumerate(mm.states) if s.initial]
+    assert mm.states[start].values["a"] is False and mm.to_networkx().in_degree(start) > 0
 
 
 def test_forall_forall_resets_with_several_initial_nodes():
@@ -173,12 +186,12 @@ def test_forall_forall_resets_with_several_initial_nodes():
     # several initial nodes; the minimised machine keeps each reset choice
     spec = "env r : bool\nsys a : bool\nguarantee always eventually a\n"
     _g, m = _machine(spec, init="forall-forall")
-    assert len([n for n in m if m.nodes[n]["initial"]]) == 4
+    assert len([s for s in m.states if s.initial]) == 4
     mm = _check_all(m)
     per_input = {}
-    for n in mm:
-        for d in mm.nodes[n]["initial_inputs"]:
-            per_input.setdefault(d["r"], set()).add(mm.nodes[n]["state"]["a"])
+    for s in mm.states:
+        for d in s.initial_inputs:
+            per_input.setdefault(d["r"], set()).add(s.values["a"])
     assert per_input == {False: {False, True}, True: {False, True}}
 
 
@@ -186,10 +199,8 @@ def test_forall_forall_resets_with_several_initial_nodes():
 
 def _other_output(mm, node):
     """`mm` with the outputs of `node` replaced by those of a node that holds others."""
-    out = mm.copy()
-    other = next(w for w in mm if mm.nodes[w]["state"] != mm.nodes[node]["state"])
-    out.nodes[node]["state"] = dict(mm.nodes[other]["state"])
-    return out
+    other = next(w for w in mm.states if w.values != mm.states[node].values)
+    return mm.with_states({node: dataclasses.replace(mm.states[node], values=dict(other.values))})
 
 
 def _assert_distinguishes(a, b, exc):
@@ -202,19 +213,23 @@ def test_checker_rejects_mutants(name):
     _g, m = _example(name)
     mm = minimize(m)
     rejected = 0
-    for n in list(mm)[:6]:
+    for n in list(_nodes(mm))[:6]:
         bad = _other_output(mm, n)
         with pytest.raises(MachinesDiffer) as e:
             check_equivalent(m, bad)
         _assert_distinguishes(m, bad, e.value)
         rejected += 1
     # redirect one move to a node with other outputs, or drop one move
-    for u, v, d in list(mm.edges(data=True))[:6]:
-        bad = mm.copy()
-        bad.remove_edge(u, v)
-        targets = [w for w in mm if mm.nodes[w]["state"] != mm.nodes[v]["state"]]
+    edges = [(u, t) for u, ts in enumerate(mm.transitions) for t in ts]
+    for u, edge in edges[:6]:
+        targets = [w for w, s in enumerate(mm.states) if s.values != mm.states[edge.target].values]
+        # drop the move, or give its inputs to (the move to) another target
+        moves = [t for t in mm.transitions[u] if t != edge]
         if targets:
-            bad.add_edge(u, targets[0], inputs=d["inputs"])
+            to = Transition(targets[0], edge.inputs)
+            moves = ([to if t.target == to.target else t for t in moves]
+                     if any(t.target == to.target for t in moves) else moves + [to])
+        bad = mm.with_transitions({u: moves})
         with pytest.raises(MachinesDiffer) as e:
             check_equivalent(m, bad)
         _assert_distinguishes(m, bad, e.value)
@@ -225,9 +240,9 @@ def test_checker_rejects_mutants(name):
 def test_checker_rejects_a_missing_reset():
     _g, m = _machine(REDUNDANT)
     mm = minimize(m)
-    bad = mm.copy()
-    start = next(n for n in bad if bad.nodes[n]["initial"])
-    bad.nodes[start]["initial_inputs"] = bad.nodes[start]["initial_inputs"][:1]
+    start = next(n for n, s in enumerate(mm.states) if s.initial)
+    bad = mm.with_states({start: dataclasses.replace(
+        mm.states[start], initial_inputs=mm.states[start].initial_inputs[:1])})
     with pytest.raises(MachinesDiffer, match="reset"):
         check_equivalent(m, bad)
 
@@ -268,7 +283,7 @@ def test_random_specs_minimise_to_equivalent_minimal_machines():
         seen["realizable"] += 1
         mm = _check_all(m)
         _check_all(m, hide_monitors=True)
-        seen["merged"] += mm.number_of_nodes() < m.number_of_nodes()
+        seen["merged"] += len(mm.states) < len(m.states)
 
     check()
     assert seen["realizable"] >= 15 and seen["merged"] >= 5, seen
@@ -287,7 +302,7 @@ def test_hsr_minimisation(hsr):
     mm = minimize(m)
     before, after = size(m), size(mm)
     print(f"\nHSR: {size_report(mm)}")
-    assert before["states"] > 10_000
-    assert after["states"] < before["states"] // 5
+    assert before.states > 10_000
+    assert after.states < before.states // 5
     check_equivalent(m, mm)
     _same_graph(mm, minimize(mm))

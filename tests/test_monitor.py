@@ -5,12 +5,11 @@ controllers it accepts exactly the inputs the controller's `legal_inputs` lists
 (those come from the game's env safety BDDs), never flags a synthesized
 controller's outputs, and names the property a hand-made step breaks.
 """
-import pathlib
 import random
 
 import pytest
 
-from specc.compiler import compile_text, ir
+from specc.compiler import ir
 from specc.compiler.evaluate import codes, compile_formula, decode, evaluate
 from specc.compiler.monitor import SpecMonitor
 from specc.synth.gr1 import solve
@@ -18,13 +17,9 @@ from specc.synth.contract import public_inputs
 from specc.synth.interpret import InterpretedController
 from specc.synth.strategy import extract
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from conftest import compile_example
+
 EXAMPLES = ["until.gr1", "arbiter.gr1", "grid_robot.gr1", "hsr_delivery.gr1"]
-
-
-def _game(name):
-    path = ROOT / "examples" / name
-    return compile_text(path.read_text(), str(path))
 
 
 def _key(d):
@@ -33,7 +28,7 @@ def _key(d):
 
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_monitor_agrees_with_the_bdds(name):
-    g = _game(name)
+    g = compile_example(name)
     ctl = InterpretedController(extract(g, solve(g)))
     mon = SpecMonitor(g.spec)
     rng = random.Random(7)
@@ -63,7 +58,7 @@ def test_monitor_agrees_with_the_bdds(name):
 
 
 def test_hand_made_violations_are_named():
-    g = _game("until.gr1")
+    g = compile_example("until.gr1")
     mon = SpecMonitor(g.spec)
     ctl = InterpretedController(extract(g, solve(g)))
     x0 = ctl.initial_inputs()[0]
@@ -82,7 +77,7 @@ def test_hand_made_violations_are_named():
 
 
 def test_range_violations():
-    g = _game("hsr_delivery.gr1")
+    g = compile_example("hsr_delivery.gr1")
     mon = SpecMonitor(g.spec)
     ctl = InterpretedController(extract(g, solve(g)))
     x0 = ctl.initial_inputs()[0]
@@ -106,6 +101,6 @@ def test_compiled_formula_matches_the_interpreter():
 
 
 def test_codes_round_trip():
-    g = _game("hsr_delivery.gr1")
+    g = compile_example("hsr_delivery.gr1")
     state = {"BL": 12, "human": "wait", "HF": True}
     assert decode(g.variables, codes(g.variables, state)) == state

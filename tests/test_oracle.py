@@ -18,11 +18,10 @@ from hypothesis import HealthCheck, given, settings
 
 import oracle
 import specgen
-from specc.compiler import build_game, classify, elaborate, ir
+from specc.compiler import BACKENDS, build_game, classify, elaborate, ir
 from specc.lang import parse
 from specc.synth import SEMANTICS, solve
 
-BACKENDS = ("cudd", "autoref")
 # hypothesis draws some specs twice; this many examples give >= 300 distinct ones
 EXAMPLES = 400
 MIN_DISTINCT = 300

@@ -1,8 +1,8 @@
 """The four initial-condition readings, on specs where they disagree (docs/semantics.md)."""
 import pytest
 
-from specc.compiler import compile_text
-from specc.synth import SEMANTICS, canonical_semantics, solve
+from specc.compiler import BACKENDS, compile_text
+from specc.synth import ALIASES, DEFAULT_INIT, SEMANTICS, InitSemantics, solve
 from specc.lang import SpeccUsageError
 
 # y once false stays false, and must be true infinitely often: winning iff y starts true.
@@ -40,7 +40,7 @@ EXPECTED = {
 }
 
 
-@pytest.mark.parametrize("backend", ["cudd", "autoref"])
+@pytest.mark.parametrize("backend", list(BACKENDS))
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_readings(name, backend):
     game = compile_text(globals()[name], backend=backend)
@@ -49,10 +49,40 @@ def test_readings(name, backend):
 
 
 def test_aliases():
-    assert canonical_semantics("robotics") == "forall-forall"
-    assert canonical_semantics("slugs") == "forall-exists"
+    assert InitSemantics.parse("robotics") == "forall-forall"
+    assert InitSemantics.parse("slugs") == "forall-exists"
     with pytest.raises(SpeccUsageError, match="unknown initial-condition semantics"):
-        canonical_semantics("sometimes")
+        InitSemantics.parse("sometimes")
+
+
+def test_parse_names_aliases_and_the_enum():
+    for name in SEMANTICS:
+        assert InitSemantics.parse(name) is InitSemantics(name)
+    assert InitSemantics.parse("robotics") is InitSemantics.FORALL_FORALL
+    assert InitSemantics.parse("slugs") is InitSemantics.FORALL_EXISTS is DEFAULT_INIT
+    for sem in InitSemantics:
+        assert InitSemantics.parse(sem) is sem
+    assert set(ALIASES.values()) <= set(SEMANTICS)
+
+
+def test_parse_unknown_name_lists_every_choice():
+    with pytest.raises(SpeccUsageError) as info:
+        InitSemantics.parse("forall")
+    e = info.value
+    assert e.kind == "usage error"
+    assert e.message == ("unknown initial-condition semantics 'forall'; choose one of: "
+                         "forall-exists, forall-forall, exists-forall, exists-exists, "
+                         "robotics, slugs")
+    with pytest.raises(SpeccUsageError, match="unknown initial-condition semantics 'FORALL-EXISTS'"):
+        InitSemantics.parse("FORALL-EXISTS")  # names are case-sensitive, as on the CLI
+
+
+def test_readings_as_quantifier_structures():
+    # (env_universal, sys_universal, sys_first): forall x / forall y / exists y before x
+    got = {sem: (sem.env_universal, sem.sys_universal, sem.sys_first) for sem in InitSemantics}
+    assert got == {"forall-exists": (True, False, False), "forall-forall": (True, True, False),
+                   "exists-forall": (True, False, True), "exists-exists": (False, False, False)}
+    assert all(sem.text and str(sem) == sem.value for sem in InitSemantics)
 
 
 def test_witness_names_the_failing_input():

@@ -1,6 +1,6 @@
 """The Slugs explicit-strategy JSON: Slugs' layout and bit names, rank = goal, round trips."""
+import dataclasses
 import json
-import pathlib
 import re
 
 import pytest
@@ -13,8 +13,7 @@ from specc.synth import solve
 from specc.synth.minimize import check_equivalent, minimize
 from specc.synth.strategy import explicit, extract
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-SMALL = ["arbiter.gr1", "grid_robot.gr1", "until.gr1"]
+from conftest import SMALL, compile_example
 
 # declared out of order on purpose: Slugs lists inputs first, then outputs
 CYCLE = """
@@ -31,19 +30,17 @@ guarantee second: always eventually y = 2
 """
 
 
-def _machine(text, file="<input>", **kw):
-    g = compile_text(text, file)
-    return g, explicit(extract(g, solve(g, **kw)))
+def _machine(g):
+    return g, explicit(extract(g, solve(g)))
 
 
 def _example(name):
-    path = ROOT / "examples" / name
-    return _machine(path.read_text(), str(path))
+    return _machine(compile_example(name))
 
 
 @pytest.fixture(scope="module")
 def cycle():
-    return _machine(CYCLE)
+    return _machine(compile_text(CYCLE))
 
 
 def test_variables_are_slugs_bit_names_inputs_first(cycle):
@@ -64,7 +61,7 @@ def test_layout_is_slugs(cycle):
     assert doc["version"] == 0 and doc["slugs"] == "0.0.1"
     assert text.startswith('{"version": 0,\n "slugs": "0.0.1",\n')
     assert text.endswith("\n\n}}\n")
-    assert list(doc["nodes"]) == [str(i) for i in range(m.number_of_nodes())]
+    assert list(doc["nodes"]) == [str(i) for i in range(len(m.states))]
     for sid, node in doc["nodes"].items():
         assert list(node) == ["rank", "state", "trans"]
         assert len(node["state"]) == len(doc["variables"])
@@ -76,7 +73,7 @@ def test_layout_is_slugs(cycle):
     assert blocks == list(doc["nodes"])
     meta = doc["specc"]
     assert set(meta) == {"version", "spec", "sha256", "consts", "initial"}
-    assert meta["initial"] == [n for n in m if m.nodes[n]["initial"]]
+    assert meta["initial"] == [n for n, s in enumerate(m.states) if s.initial]
     assert re.fullmatch(r"[0-9a-f]{64}", meta["sha256"])
 
 
@@ -86,7 +83,7 @@ def test_states_and_ranks_by_hand(cycle):
     names = doc["variables"]
     for sid, node in doc["nodes"].items():
         bits = dict(zip(names, node["state"]))
-        state = m.nodes[int(sid)]["state"]
+        state = m.states[int(sid)].values
         assert bits["r"] == int(state["r"])
         assert bits["n@0.1.3"] + 2 * bits["n@1"] == state["n"] - 1
         assert bits["c@0.0.2"] + 2 * bits["c@1"] == ["red", "green", "blue"].index(state["c"])
@@ -94,7 +91,7 @@ def test_states_and_ranks_by_hand(cycle):
         # rank is the goal pursued from the node (Slugs' `current.second`): goal 0 is
         # y = 1; it is met on the step from y = 1, whose target (y = 2) pursues goal 1,
         # met on the step from y = 2 back to y = 0
-        assert node["rank"] == (1 if state["y"] == 2 else 0) == m.nodes[int(sid)]["goal"]
+        assert node["rank"] == (1 if state["y"] == 2 else 0) == m.states[int(sid)].goal
         assert node["trans"] == sorted(m.successors(int(sid)))
     # the initial nodes come first, as in Slugs
     assert doc["specc"]["initial"] == list(range(len(doc["specc"]["initial"])))
@@ -105,14 +102,14 @@ def test_round_trip(name):
     g, m = _example(name)
     text = to_slugs_json(m, g)
     back = from_slugs_json(text, g)
-    assert sorted(back) == sorted(m)
-    for n in m:
-        assert back.nodes[n]["state"] == m.nodes[n]["state"]
-        assert back.nodes[n]["rank"] == m.nodes[n]["goal"]
-        assert back.nodes[n]["initial"] == m.nodes[n]["initial"]
-    assert sorted(back.edges) == sorted(m.edges)
-    assert back.graph["inputs"] == m.graph["inputs"]
-    assert back.graph["outputs"] == m.graph["outputs"]
+    assert len(back.states) == len(m.states)
+    for b, s in zip(back.states, m.states):
+        assert b.values == s.values
+        assert b.goal == s.goal  # the rank
+        assert b.initial == s.initial
+    assert sorted(back.to_networkx().edges) == sorted(m.to_networkx().edges)
+    assert back.inputs == m.inputs
+    assert back.outputs == m.outputs
     check_equivalent(m, back)
     assert to_slugs_json(m, g) == text, "not deterministic"
 
@@ -120,11 +117,11 @@ def test_round_trip(name):
 def test_reader_without_the_game_gives_slugs_integers(cycle):
     g, m = cycle
     back = from_slugs_json(to_slugs_json(m, g))
-    for n in m:
-        st = back.nodes[n]["state"]
+    for b, s in zip(back.states, m.states, strict=True):
+        st = b.values
         assert set(st) == {"r", "n", "c", "y"}  # k has no bit
-        assert st["c"] == ["red", "green", "blue"].index(m.nodes[n]["state"]["c"])
-        assert st["n"] == m.nodes[n]["state"]["n"] and st["r"] is m.nodes[n]["state"]["r"]
+        assert st["c"] == ["red", "green", "blue"].index(s.values["c"])
+        assert st["n"] == s.values["n"] and st["r"] is s.values["r"]
 
 
 @pytest.mark.parametrize("name", SMALL)
@@ -132,8 +129,8 @@ def test_minimised_machines_are_written_unfolded_and_equivalent(name):
     g, m = _example(name)
     for mm in (minimize(m), minimize(m, hide_monitors=True)):
         back = from_slugs_json(to_slugs_json(mm, g), g)
-        assert back.graph["outputs"] == mm.graph["outputs"]
-        check_equivalent(m, back, outputs=mm.graph["outputs"])
+        assert list(back.outputs) == list(mm.outputs)
+        check_equivalent(m, back, outputs=list(mm.outputs))
         check_equivalent(mm, back)
 
 
@@ -150,8 +147,8 @@ def test_random_specs_round_trip():
             return
         m = explicit(extract(g, sol))
         back = from_slugs_json(to_slugs_json(m, g), g)
-        for n in m:
-            assert back.nodes[n]["state"] == m.nodes[n]["state"]
+        for b, s in zip(back.states, m.states, strict=True):
+            assert b.values == s.values
         check_equivalent(m, back)
         count["n"] += 1
 
@@ -181,10 +178,10 @@ def test_reads_a_slugs_file_without_specc_key():
 }}
 """
     g = from_slugs_json(text)
-    assert g.nodes[0]["state"] == {"a": True, "x": 5, "b": False}
-    assert g.nodes[1]["state"] == {"a": False, "x": 2, "b": True}
-    assert g.nodes[1]["rank"] == 1 and not g.nodes[0]["initial"]
-    assert sorted(g.edges) == [(0, 1), (1, 0), (1, 1)]
+    assert g.states[0].values == {"a": True, "x": 5, "b": False}
+    assert g.states[1].values == {"a": False, "x": 2, "b": True}
+    assert g.states[1].goal == 1 and not g.states[0].initial  # goal: the rank
+    assert sorted(g.to_networkx().edges) == [(0, 1), (1, 0), (1, 1)]
 
 
 @pytest.mark.parametrize("doc, message", [
@@ -204,8 +201,8 @@ def test_writer_rejects_what_is_not_a_machine(cycle):
     g, m = cycle
     with pytest.raises(TypeError, match="not a strategy machine"):
         to_slugs_json(nx.DiGraph(), g)
-    bad = m.copy()
-    bad.nodes[0]["state"] = {**m.nodes[0]["state"], "y": 7}
+    bad = m.with_states({0: dataclasses.replace(m.states[0], values={**m.states[0].values,
+                                                                    "y": 7})})
     with pytest.raises(ValueError, match="outside its type"):
         to_slugs_json(bad, g)
 
@@ -215,10 +212,10 @@ def test_hsr_json():
     g, m = _example("hsr_delivery.gr1")
     text = to_slugs_json(m, g)
     doc = json.loads(text)
-    assert len(doc["nodes"]) == m.number_of_nodes()
+    assert len(doc["nodes"]) == len(m.states)
     assert doc["variables"][:4] == ["O[2]", "O[3]", "BL@0.0.30", "BL@1"]
     mm = minimize(m)
     unfolded = json.loads(to_slugs_json(mm, g))
     print(f"\nHSR Slugs JSON: {len(doc['nodes'])} nodes; of the minimised machine "
-          f"({mm.number_of_nodes()} classes): {len(unfolded['nodes'])} nodes")
+          f"({len(mm.states)} classes): {len(unfolded['nodes'])} nodes")
     check_equivalent(m, from_slugs_json(to_slugs_json(mm, g), g))

@@ -1,6 +1,4 @@
 """Strategy extraction: determinism, totality on legal inputs, and closed-loop safety."""
-import pathlib
-
 import networkx as nx
 import pytest
 
@@ -8,27 +6,26 @@ from specc.compiler import compile_text
 from specc.synth import solve
 from specc.synth.strategy import explicit, extract
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-SMALL = ["arbiter.gr1", "grid_robot.gr1", "until.gr1"]
+from conftest import RING, SMALL, compile_example
 
 
-def _machine(path, seed=0):
-    g = compile_text(path.read_text(), str(path))
+def _machine(name, seed=0):
+    g = compile_example(name)
     sol = solve(g)
     return g, explicit(extract(g, sol, seed=seed))
 
 
 @pytest.mark.parametrize("name", SMALL)
 def test_every_legal_input_has_exactly_one_move(name):
-    g, m = _machine(ROOT / "examples" / name)
+    g, m = _machine(name)
     b = g.bdd
     inputs = [v.name for v in g.variables if v.owner == "env"]
-    for n in m:
-        here = g.encode(m.nodes[n]["state"])
+    for n, st in enumerate(m.states):
+        here = g.encode(st.values)
         legal = b.exist(g.yp, b.exist(g.x + g.y, here & g.rho_env))  # next inputs allowed
         seen = set()
         for s in m.successors(n):
-            nxt = m.nodes[s]["state"]
+            nxt = m.states[s].values
             key = tuple(nxt[v] for v in inputs)
             assert key not in seen, "two moves for the same input"
             seen.add(key)
@@ -41,10 +38,10 @@ def test_every_legal_input_has_exactly_one_move(name):
 
 @pytest.mark.parametrize("name", SMALL)
 def test_extraction_is_deterministic(name):
-    _, a = _machine(ROOT / "examples" / name)
-    _, b = _machine(ROOT / "examples" / name)
-    assert list(a.nodes(data=True)) == list(b.nodes(data=True))
-    assert sorted(a.edges) == sorted(b.edges)
+    _, a = _machine(name)
+    _, b = _machine(name)
+    assert a.states == b.states
+    assert sorted(a.to_networkx().edges) == sorted(b.to_networkx().edges)
 
 
 def test_seed_changes_choices_not_correctness():
@@ -56,8 +53,8 @@ def test_seed_changes_choices_not_correctness():
     g0, m0 = _machine_text(spec, 0)
     g1, m1 = _machine_text(spec, 7)
     for m in (m0, m1):
-        assert not m.graph["dead_ends"]
-        assert all(m.out_degree(n) == 2 for n in m)
+        assert not m.dead_ends
+        assert all(len(ts) == 2 for ts in m.transitions)
 
 
 def _machine_text(text, seed):
@@ -67,16 +64,9 @@ def _machine_text(text, seed):
 
 def test_goals_recur_on_every_cycle_of_a_simple_spec():
     # with no env goals, every cycle of the closed loop must pass through both goals
-    spec = """
-    env go : bool
-    sys pos : 0..3
-    guarantee always pos' = pos | pos' = pos + 1 | pos' = pos - 1
-    guarantee always eventually pos = 0
-    guarantee always eventually pos = 3
-    """
-    g, m = _machine_text(spec, 0)
-    for cyc in nx.simple_cycles(m):
-        values = {m.nodes[n]["state"]["pos"] for n in cyc}
+    g, m = _machine_text(RING, 0)
+    for cyc in nx.simple_cycles(m.to_networkx()):
+        values = {m.states[n].values["pos"] for n in cyc}
         assert {0, 3} <= values
 
 

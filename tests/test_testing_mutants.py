@@ -12,6 +12,7 @@ marked slow.
 """
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 import random
 
@@ -22,6 +23,7 @@ from specc import codegen
 from specc.controllers import SpecBundle
 from specc.synth import verify
 from specc.synth.interpret import InterpretedController
+from specc.synth.machine import Transition
 from specc.testing import CounterexampleError, check_controller, env_traces, explore
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -30,59 +32,51 @@ CI = dict(derandomize=True, database=None, deadline=None,
 KINDS = ("flip", "drop_refill", "redirect", "delay")
 
 
-def _copy(machine):
-    m = machine.copy()
-    for n in m:
-        m.nodes[n]["state"] = dict(m.nodes[n]["state"])
-    for u, v in m.edges:
-        m.edges[u, v]["inputs"] = list(m.edges[u, v]["inputs"])
-    return m
+def _with_values(m, n, values: dict):
+    """`m` with some values of state `n` changed."""
+    return m.with_states({n: dataclasses.replace(m.states[n], values={**m.states[n].values,
+                                                                       **values})})
 
 
 def _move_input(m, n, s, t, x):
-    """On input `x` node `n` goes to `t` instead of `s`."""
-    m.edges[n, s]["inputs"].remove(x)
-    if not m.edges[n, s]["inputs"]:
-        m.remove_edge(n, s)
-    if m.has_edge(n, t):
-        m.edges[n, t]["inputs"].append(x)
-    else:
-        m.add_edge(n, t, inputs=[x])
+    """`m` where on input `x` node `n` goes to `t` instead of `s`."""
+    moves = {tr.target: list(tr.inputs) for tr in m.transitions[n]}  # in transition order
+    moves[s].remove(x)
+    if not moves[s]:
+        del moves[s]
+    moves[t] = moves.get(t, []) + [x]
+    return m.with_transitions({n: [Transition(v, tuple(xs)) for v, xs in moves.items()]})
 
 
 def mutant(machine, game, kind: str, rng: random.Random):
     """One mutant of `kind`, or None when the machine offers no place for it."""
-    m = _copy(machine)
-    nodes = sorted(m)
+    m = machine
+    nodes = list(range(len(m.states)))
     if kind == "flip":
         n = rng.choice(nodes)
-        var = game.var(rng.choice(sorted(m.nodes[n]["state"])))
-        st = m.nodes[n]["state"]
+        st = m.states[n].values
+        var = game.var(rng.choice(sorted(st)))
         if var.kind == "bool":
-            st[var.name] = not st[var.name]
-        else:
-            others = [v for v in var.domain() if v != st[var.name]]
-            st[var.name] = rng.choice(others)
-        return m
+            return _with_values(m, n, {var.name: not st[var.name]})
+        others = [v for v in var.domain() if v != st[var.name]]
+        return _with_values(m, n, {var.name: rng.choice(others)})
     if kind == "drop_refill":
-        full = [n for n in nodes if m.nodes[n]["state"].get("refill", 0) > 0]
+        full = [n for n in nodes if m.states[n].values.get("refill", 0) > 0]
         if not full:
             return None
-        m.nodes[rng.choice(full)]["state"]["refill"] = 0
-        return m
-    edges = sorted(m.edges)
+        return _with_values(m, rng.choice(full), {"refill": 0})
+    edges = sorted((u, t.target) for u, ts in enumerate(m.transitions) for t in ts)
     if not edges:
         return None
     n, s = rng.choice(edges)
-    x = rng.choice(m.edges[n, s]["inputs"])
+    x = rng.choice(next(t.inputs for t in m.transitions[n] if t.target == s))
     if kind == "redirect":  # to another node with a different answer
         t = rng.choice([t for t in nodes if t != s] or [s])
     else:  # delay: stay where the controller was, repeating its outputs
         t = n
     if t == s:
         return None
-    _move_input(m, n, s, t, x)
-    return m
+    return _move_input(m, n, s, t, x)
 
 
 def violates(m, game) -> set[str]:

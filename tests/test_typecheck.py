@@ -43,9 +43,14 @@ def parts(text: str) -> dict:
     return out
 
 
+def game(text: str, **kw):
+    """The compiled game (bit-blasted, with the range check's warnings)."""
+    return compile_text(text, FILE, **kw)
+
+
 def error(text: str, **kw) -> SpeccError:
     with pytest.raises(SpeccError) as info:
-        compile_text(text, FILE, **kw)
+        game(text, **kw)
     return info.value
 
 
@@ -279,9 +284,9 @@ def test_transition_system_warnings_dead_states_and_no_init():
         "state false of transition system `s` has no outgoing edge: the environment cannot "
         "move once it is there"]
     # the warnings reach the game and render with a caret
-    game = compile_text(text, FILE)
-    assert [w.message for w in game.warnings] == [w.message for w in m.warnings]
-    assert game.warnings[1].render(text).splitlines()[1:] == [
+    g = game(text)
+    assert [w.message for w in g.warnings] == [w.message for w in m.warnings]
+    assert g.warnings[1].render(text).splitlines()[1:] == [
         "     2 | sys ts t : {a, b, c} {", "       | ^"]  # the declaration spans lines
 
 
@@ -352,6 +357,25 @@ def test_reading_rules_that_are_allowed():
 
 
 # ---- errors: kind, message, line and column ------------------------------------------------------
+
+# messages that several rows expect
+NEXT_IN_NEXT = "next(...) inside next(...): a formula may look at most one step ahead"
+ASSUMPTION_READS_NEXT_SYS = (
+    "an assumption may not read the next value of system variable `b`: the environment moves "
+    "first and cannot see the system's next move")
+INIT_ASSUMPTION_READS_SYS = (
+    "an initial assumption may read only env variables; `b` is a system variable (state the "
+    "system's initial values with `guarantee init`)")
+PERSISTENCE = (
+    "`F G ...` (persistence) is not GR(1) and has no GR(1) translation; weaken it to `G F ...` "
+    "or strengthen it to `G ...`")
+G_UNDER_BOOLEAN = (
+    "`G` appears under a Boolean operator at the top of the property; GR(1) properties are "
+    "conjunctions of an initial condition, `G` safety, `G F` justice and the patterns F p, "
+    "G(p -> F q), p U q, p W q")
+NEXT_OUTSIDE_ALWAYS = (
+    "this formula reads next values but is not under `always`/`G`: an initial condition "
+    "cannot look ahead (did you mean `always ...`?)")
 
 ERRORS = [
     # (id, text, class, line, column, message)
@@ -492,68 +516,48 @@ ERRORS = [
      "const Z = 1\nsys b : 0..3\nguarantee b = 4 % (Z - 1)\n", SpeccRangeError, 3, 20,
      "division by zero"),
     ("next inside next",
-     "sys b : bool\nguarantee always next(b')\n", SpeccTypeError, 2, 23,
-     "next(...) inside next(...): a formula may look at most one step ahead"),
+     "sys b : bool\nguarantee always next(b')\n", SpeccTypeError, 2, 23, NEXT_IN_NEXT),
     ("double prime",
-     "sys b : bool\nguarantee always b''\n", SpeccTypeError, 2, 18,
-     "next(...) inside next(...): a formula may look at most one step ahead"),
+     "sys b : bool\nguarantee always b''\n", SpeccTypeError, 2, 18, NEXT_IN_NEXT),
     ("next of a define that reads next",
      "sys b : bool\ndefine d := b'\nguarantee always next(d)\n", SpeccTypeError, 2, 13,
-     "next(...) inside next(...): a formula may look at most one step ahead"),
+     NEXT_IN_NEXT),
     ("temporal operator inside next",
      "sys b : bool\nguarantee next(G b)\n", SpeccTypeError, 2, 16,
      "temporal operator `G` inside next(...)"),
     ("assumption reading next sys",
      "env a : bool\nsys b : bool\nassume always a' -> b'\n", SpeccTypeError, 3, 21,
-     "an assumption may not read the next value of system variable `b`: the environment moves "
-     "first and cannot see the system's next move"),
+     ASSUMPTION_READS_NEXT_SYS),
     ("assumption reading next sys through X",
      "env a : bool\nsys b : bool\nassume always a -> X b\n", SpeccTypeError, 3, 22,
-     "an assumption may not read the next value of system variable `b`: the environment moves "
-     "first and cannot see the system's next move"),
+     ASSUMPTION_READS_NEXT_SYS),
     ("assumption reading next sys through a define",
      "env a : bool\nsys b : bool\ndefine nb := next(b)\nassume always a -> nb\n",
-     SpeccTypeError, 4, 1,
-     "an assumption may not read the next value of system variable `b`: the environment moves "
-     "first and cannot see the system's next move"),
+     SpeccTypeError, 4, 1, ASSUMPTION_READS_NEXT_SYS),
     ("init assumption reading a sys variable",
      "env a : bool\nsys b : bool\nassume init a & b\n", SpeccTypeError, 3, 17,
-     "an initial assumption may read only env variables; `b` is a system variable (state the "
-     "system's initial values with `guarantee init`)"),
+     INIT_ASSUMPTION_READS_SYS),
     ("unmarked initial assumption reading a sys variable",
      "env a : bool\nsys b : 0..2\nassume b = 0\n", SpeccTypeError, 3, 8,
-     "an initial assumption may read only env variables; `b` is a system variable (state the "
-     "system's initial values with `guarantee init`)"),
+     INIT_ASSUMPTION_READS_SYS),
     ("edge guard reading next sys",
      "sys s : bool\nenv ts t : bool { edge true -> false when s' }\n", SpeccTypeError, 2, 43,
      "an edge guard may read the current state and the next inputs, but this one reads the "
      "next value of system variable `s`"),
     ("next outside always",
-     "env a : bool\nguarantee a'\n", SpeccGR1Error, 2, 11,
-     "this formula reads next values but is not under `always`/`G`: an initial condition "
-     "cannot look ahead (did you mean `always ...`?)"),
+     "env a : bool\nguarantee a'\n", SpeccGR1Error, 2, 11, NEXT_OUTSIDE_ALWAYS),
     ("next in an init property",
      "sys x : bool\nguarantee init x'\n", SpeccGR1Error, 2, 1,
      "an `init` condition is about the initial state only: it may not contain next values or "
      "temporal operators"),
     ("F G p",
-     "env p : bool\nguarantee F G p\n", SpeccGR1Error, 2, 11,
-     "`F G ...` (persistence) is not GR(1) and has no GR(1) translation; weaken it to `G F ...` "
-     "or strengthen it to `G ...`"),
+     "env p : bool\nguarantee F G p\n", SpeccGR1Error, 2, 11, PERSISTENCE),
     ("eventually always p",
-     "env p : bool\nguarantee\n  eventually always p\n", SpeccGR1Error, 3, 3,
-     "`F G ...` (persistence) is not GR(1) and has no GR(1) translation; weaken it to `G F ...` "
-     "or strengthen it to `G ...`"),
+     "env p : bool\nguarantee\n  eventually always p\n", SpeccGR1Error, 3, 3, PERSISTENCE),
     ("G p | G q",
-     "env p : bool\nsys q : bool\nguarantee G p | G q\n", SpeccGR1Error, 3, 11,
-     "`G` appears under a Boolean operator at the top of the property; GR(1) properties are "
-     "conjunctions of an initial condition, `G` safety, `G F` justice and the patterns F p, "
-     "G(p -> F q), p U q, p W q"),
+     "env p : bool\nsys q : bool\nguarantee G p | G q\n", SpeccGR1Error, 3, 11, G_UNDER_BOOLEAN),
     ("negated G",
-     "sys q : bool\nguarantee q & !G q\n", SpeccGR1Error, 2, 16,
-     "`G` appears under a Boolean operator at the top of the property; GR(1) properties are "
-     "conjunctions of an initial condition, `G` safety, `G F` justice and the patterns F p, "
-     "G(p -> F q), p U q, p W q"),
+     "sys q : bool\nguarantee q & !G q\n", SpeccGR1Error, 2, 16, G_UNDER_BOOLEAN),
     ("G F G p",
      "sys p : bool\nguarantee G F G p\n", SpeccGR1Error, 2, 15, "`G F G ...` is not GR(1)"),
     ("U nested in a safety formula",
@@ -580,14 +584,10 @@ ERRORS = [
      "a disjunction of eventualities (`F p | F q` under `G`) is not GR(1); write one response "
      "`G (p -> F q)` per eventuality, or `G F (p | q)`"),
     ("non-GR(1) define points at its use",
-     "sys p : bool\ndefine d := F G p\n\nguarantee d\n", SpeccGR1Error, 4, 1,
-     "`F G ...` (persistence) is not GR(1) and has no GR(1) translation; weaken it to `G F ...` "
-     "or strengthen it to `G ...`"),
+     "sys p : bool\ndefine d := F G p\n\nguarantee d\n", SpeccGR1Error, 4, 1, PERSISTENCE),
     ("label with next outside always points at its use",
      "sys ts t : bool {\n  init true\n  edge go: true -> false\n}\nguarantee t.go\n",
-     SpeccGR1Error, 5, 1,
-     "this formula reads next values but is not under `always`/`G`: an initial condition "
-     "cannot look ahead (did you mean `always ...`?)"),
+     SpeccGR1Error, 5, 1, NEXT_OUTSIDE_ALWAYS),
     ("unknown edge label",
      "sys ts t : bool { edge back: true -> false }\nguarantee always t.go\n", SpeccNameError,
      2, 18, "transition system `t` has no edge labelled `go` (labels: back)"),
@@ -658,8 +658,7 @@ def test_error_classes_inherit_builtins():
 
 def test_out_of_range_arithmetic_warning():
     text = "sys pos : 0..3\nguarantee always pos' = pos + 1\n"
-    game = compile_text(text, FILE)
-    (w,) = game.warnings
+    (w,) = game(text).warnings
     assert w.message == (
         "in `guarantee at line 2`: the arithmetic compared with `pos'` ranges over 1..4, outside "
         "its range 0..3; where it leaves the range the comparison is false (values never wrap "
@@ -673,7 +672,7 @@ def test_out_of_range_arithmetic_warning():
 
 def test_out_of_range_warning_names_the_property_and_the_variable():
     text = "env e : -2..2\nsys y : 0..4\nguarantee step: always y' = 2 * e\n"
-    (w,) = compile_text(text, FILE).warnings
+    (w,) = game(text).warnings
     assert w.message.startswith("in `step`: the arithmetic compared with `y'` ranges over -4..4, "
                                 "outside its range 0..4")
     assert (w.loc.line, w.loc.column) == (3, 24)
@@ -682,10 +681,10 @@ def test_out_of_range_warning_names_the_property_and_the_variable():
 def test_guarded_arithmetic_does_not_warn():
     text = ("sys pos : 0..3\nguarantee always pos < 3 -> pos' = pos + 1\n"
             "guarantee always pos = 3 -> pos' = 0")
-    assert compile_text(text, FILE).warnings == []
-    assert compile_text(text, FILE, check_ranges=False).warnings == []
+    assert game(text).warnings == []
+    assert game(text, check_ranges=False).warnings == []
     text = "sys pos : 0..3\nguarantee always pos' = pos + 1"
-    assert compile_text(text, FILE, check_ranges=False).warnings == []
+    assert game(text, check_ranges=False).warnings == []
 
 
 # ---- the CLI answers every error kind with exit 2 and the located message ------------------------

@@ -21,7 +21,6 @@ verifier gives are replayed against the ground truth too.
 from __future__ import annotations
 
 import dataclasses
-import pathlib
 import random
 from collections import deque
 
@@ -33,16 +32,18 @@ from hypothesis import strategies as st
 import oracle
 import specgen
 from specc import SpeccError
-from specc.compiler import build_game, classify, compile_text, elaborate
+from specc.compiler import build_game, classify, elaborate
 from specc.lang import parse
-from specc.synth import SEMANTICS, solve
+from specc.synth import SEMANTICS, InitSemantics, solve
+from specc.synth.machine import Machine, State, Transition
 from specc.synth.strategy import MEMORY, explicit, extract
 from specc.synth.minimize import minimize
 from specc.synth.verify import (CHECKS, NODE, Verification, VerificationError, check,
                                 expand_minimized, verify_machine, verify_relation,
                                 verify_strategy)
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from conftest import RING, ROOT, compile_example
+
 EXAMPLES = sorted(p.name for p in (ROOT / "examples").glob("*.gr1"))
 SETTINGS = dict(derandomize=True, database=None, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -57,7 +58,7 @@ class Case:
     game: object
     sem: str
     strategy: object
-    machine: nx.DiGraph
+    machine: Machine
     ex: oracle.ExplicitGame
 
 
@@ -78,9 +79,9 @@ def verdicts(result: Verification) -> dict[str, bool]:
 
 # ---- the ground truth ----------------------------------------------------------------
 
-def _well_formed(ex: oracle.ExplicitGame, machine: nx.DiGraph) -> bool:
-    for n in machine.nodes:
-        values = machine.nodes[n].get("state", {})
+def _well_formed(ex: oracle.ExplicitGame, machine: Machine) -> bool:
+    for s in machine.states:
+        values = s.values
         for v in ex.variables:
             x = values.get(v.name)
             if not any(x == d and type(x) is type(d) for d in v.domain()):
@@ -88,17 +89,16 @@ def _well_formed(ex: oracle.ExplicitGame, machine: nx.DiGraph) -> bool:
     return True
 
 
-def ground_truth(ex: oracle.ExplicitGame, machine: nx.DiGraph, sem: str) -> dict[str, bool]:
+def ground_truth(ex: oracle.ExplicitGame, machine: Machine, sem: str) -> dict[str, bool]:
     """check name -> violated?, decided on explicit values without BDDs."""
     if not _well_formed(ex, machine):
         return {name: True for name in CHECKS}
-    state = {n: tuple(machine.nodes[n]["state"][v.name] for v in ex.variables)
-             for n in machine.nodes}
+    state = {n: tuple(s.values[v.name] for v in ex.variables)
+             for n, s in enumerate(machine.states)}
     out = {"wellformed": False}
 
     # initial: the nodes the environment can start in, and the reading's coverage
-    starts = [n for n in machine.nodes if machine.nodes[n].get("initial")
-              and ex.theta_e(state[n])]
+    starts = [n for n, s in enumerate(machine.states) if s.initial and ex.theta_e(state[n])]
     covered = {state[n] for n in starts}
     if not all(ex.theta_s(state[n]) for n in starts):
         out["initial"] = True
@@ -185,27 +185,25 @@ def ground_truth(ex: oracle.ExplicitGame, machine: nx.DiGraph, sem: str) -> dict
     return out
 
 
-def enumerate_relation(case: Case, relation, init) -> nx.DiGraph:
+def enumerate_relation(case: Case, relation, init) -> Machine:
     """The machine of a symbolic relation, by brute force over states and memory."""
     game, mem = case.game, case.strategy.memory
     b = game.bdd
     cur = game.x + game.y + mem.bits
     nxt = game.xp + game.yp + mem.next_bits
     to_cur = dict(zip(nxt, cur))
-    g = nx.DiGraph()
-
-    def key(a):
-        return tuple(sorted(a.items()))
+    ids: dict = {}  # sorted bits -> state id, in the order found
+    found: list[dict] = []  # per state: its bits, values, goal, initial and successors
 
     def add(a, initial):
-        k = key(a)
-        if k not in g:
-            values = game.decode(a)
-            g.add_node(k, state=values, goal=mem.decode(a) if mem.nbits else 0,
-                       initial=initial, bits=a)
+        k = tuple(sorted(a.items()))
+        if k not in ids:
+            ids[k] = len(found)
+            found.append({"bits": a, "values": game.decode(a), "initial": initial,
+                          "goal": mem.decode(a) if mem.nbits else 0, "succ": {}})
         elif initial:
-            g.nodes[k]["initial"] = True
-        return k
+            found[ids[k]]["initial"] = True
+        return ids[k]
 
     todo = [add(dict(a), True) for a in b.pick_iter(init, cur)]
     done = set()
@@ -214,18 +212,22 @@ def enumerate_relation(case: Case, relation, init) -> nx.DiGraph:
         if k in done:
             continue
         done.add(k)
-        a = g.nodes[k]["bits"]
-        succ = b.bdd.let(a, relation)
+        succ = b.bdd.let(found[k]["bits"], relation)
         for c in b.pick_iter(succ, nxt):
             w = add({to_cur[n]: v for n, v in c.items()}, False)
-            g.add_edge(k, w)
+            found[k]["succ"].setdefault(w)
             todo.append(w)
-    return g
+    return Machine(spec=game.spec.file, init=InitSemantics.parse(case.sem),
+                   variables=tuple(v.name for v in game.variables),
+                   inputs=tuple(v.name for v in game.variables if v.owner == "env"),
+                   outputs=tuple(v.name for v in game.variables if v.owner == "sys"),
+                   states=tuple(State(f["values"], (f["goal"],), f["initial"]) for f in found),
+                   transitions=tuple(tuple(Transition(w) for w in f["succ"]) for f in found))
 
 
 # ---- counterexamples replayed --------------------------------------------------------
 
-def replay(case: Case, machine: nx.DiGraph, result: Verification) -> None:
+def replay(case: Case, machine: Machine, result: Verification) -> None:
     """Every counterexample of an explicit check is a real play of the machine."""
     ex = case.ex
     for c in result.failures:
@@ -233,12 +235,12 @@ def replay(case: Case, machine: nx.DiGraph, result: Verification) -> None:
         if cx is None or not cx.trace:
             continue
         nodes = [s[NODE] for s in cx.trace]
-        assert machine.nodes[nodes[0]]["initial"], c.name
+        assert machine.states[nodes[0]].initial, c.name
         for s in cx.trace:
             assert {k: v for k, v in s.items() if k not in (NODE, MEMORY)} == \
-                machine.nodes[s[NODE]]["state"]
+                machine.states[s[NODE]].values
         for u, v in zip(nodes, nodes[1:]):
-            assert machine.has_edge(u, v), (c.name, u, v)
+            assert v in machine.successors(u), (c.name, u, v)
         val = [tuple(s[v.name] for v in ex.variables) for s in cx.trace]
         for s, t in zip(val, val[1:]):
             assert ex.env_part(t) in ex.env_moves(s), (c.name, "an illegal input in the trace")
@@ -248,10 +250,10 @@ def replay(case: Case, machine: nx.DiGraph, result: Verification) -> None:
         elif c.name == "moves":
             xv = tuple(cx.inputs[v.name] for v in ex.env_vars)
             assert xv in ex.env_moves(val[-1])
-            assert all(tuple(machine.nodes[w]["state"][v.name] for v in ex.env_vars) != xv
+            assert all(tuple(machine.states[w].values[v.name] for v in ex.env_vars) != xv
                        for w in machine.successors(nodes[-1]))
         elif c.name == "fairness":
-            assert machine.has_edge(nodes[-1], nodes[cx.loop])
+            assert nodes[cx.loop] in machine.successors(nodes[-1])
             cycle = list(zip(val[cx.loop:], val[cx.loop + 1:] + [val[cx.loop]]))
             assert ex.env_part(val[cx.loop]) in ex.env_moves(val[-1])
             cur = [(ex.cur(s), ex.cur(t)) for s, t in cycle]
@@ -269,8 +271,7 @@ def _assert_passes(result: Verification) -> None:
 
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_examples_pass(name):
-    path = ROOT / "examples" / name
-    game = compile_text(path.read_text(), str(path))
+    game = compile_example(name)
     realizable = 0
     for sem in SEMANTICS:
         sol = solve(game, init=sem)
@@ -331,13 +332,23 @@ MACHINE_FAULTS = ("output", "redirect", "cycle", "drop", "initial", "goal", "inp
 RELATION_FAULTS = ("output", "memory", "redirect", "drop", "init-drop", "init-add", "freeze")
 
 
-def mutate_machine(case: Case, rng: random.Random, kind: str) -> tuple[str, nx.DiGraph]:
+def _edges(m: Machine) -> list[tuple[int, int]]:
+    return sorted((u, t.target) for u, ts in enumerate(m.transitions) for t in ts)
+
+
+def _redirected(m: Machine, u: int, v: int, w: int | None) -> Machine:
+    """`m` with the move u -> v dropped (w None) or redirected to w (as the last move)."""
+    moves = [t for t in m.transitions[u] if t.target != v]
+    if w is not None and all(t.target != w for t in moves):
+        moves.append(Transition(w))
+    return m.with_transitions({u: moves})
+
+
+def mutate_machine(case: Case, rng: random.Random, kind: str) -> tuple[str, Machine]:
     """One fault of `kind` in a copy of the explicit machine."""
-    m = case.machine.copy()
-    for n in m.nodes:
-        m.nodes[n]["state"] = dict(m.nodes[n]["state"])
-    nodes = sorted(m.nodes)
-    edges = sorted(m.edges)
+    m = case.machine
+    nodes = list(range(len(m.states)))
+    edges = _edges(m)
     ins = [v for v in case.game.variables if v.owner == "env"]
     outs = [v for v in case.game.variables if v.owner == "sys"]
     if not nodes:  # no initial state (e.g. an unsatisfiable initial condition)
@@ -345,32 +356,30 @@ def mutate_machine(case: Case, rng: random.Random, kind: str) -> tuple[str, nx.D
     if kind in ("redirect", "cycle") and edges:
         # to another node on the same inputs; "cycle": one that leads back to u
         u, v = rng.choice(edges)
-        inputs = {w.name: m.nodes[v]["state"][w.name] for w in ins}
+        inputs = {w.name: m.states[v].values[w.name] for w in ins}
         same = [w for w in nodes if w != v
-                and all(m.nodes[w]["state"][k] == x for k, x in inputs.items())]
+                and all(m.states[w].values[k] == x for k, x in inputs.items())]
         if kind == "cycle":
-            back = nx.ancestors(m, u) | {u}
+            back = nx.ancestors(m.to_networkx(), u) | {u}
             same = [w for w in same if w in back] or same
         if same:
-            m.remove_edge(u, v)
-            m.add_edge(u, rng.choice(same))
-            return "redirect", m
+            return "redirect", _redirected(m, u, v, rng.choice(same))
         kind = "drop"
     if kind == "drop" and edges:
-        m.remove_edge(*rng.choice(edges))
-        return kind, m
-    if kind == "initial":
+        return kind, _redirected(m, *rng.choice(edges), None)
+    if kind in ("initial", "goal"):
         n = rng.choice(nodes)
-        m.nodes[n]["initial"] = not m.nodes[n]["initial"]
-        return kind, m
-    if kind == "goal":  # a label only: never changes behaviour
-        n = rng.choice(nodes)
-        m.nodes[n]["goal"] = rng.randrange(4)
-        return kind, m
+        s = m.states[n]
+        if kind == "initial":
+            return kind, m.with_states({n: dataclasses.replace(s, initial=not s.initial)})
+        # a label only: never changes behaviour
+        return kind, m.with_states({n: dataclasses.replace(s, goals=(rng.randrange(4),))})
     var = rng.choice(ins if kind == "input" else outs)
     n = rng.choice(nodes)
-    m.nodes[n]["state"][var.name] = _other_value(rng, var, m.nodes[n]["state"][var.name])
-    return ("input" if kind == "input" else "output"), m
+    values = dict(m.states[n].values)
+    values[var.name] = _other_value(rng, var, values[var.name])
+    return ("input" if kind == "input" else "output"), \
+        m.with_states({n: dataclasses.replace(m.states[n], values=values)})
 
 
 def _cube(game, bits: dict, primed: bool = False):
@@ -389,15 +398,15 @@ def mutate_relation(case: Case, rng: random.Random, kind: str):
     n_goals = len(game.sys_justice)
     b = game.bdd
     rel, init = s.relation, s.init
-    edges = sorted(m.edges)
+    edges = _edges(m)
 
     def node_bits(n):
-        st_ = m.nodes[n]["state"]
+        st_ = m.states[n].values
         bits = {}
         for v in game.variables:
             bits.update(v.encode(st_[v.name]))
         if mem.nbits:
-            bits.update(mem.encode(m.nodes[n]["goal"]))
+            bits.update(mem.encode(m.states[n].goal))
         return bits
 
     if kind == "freeze":  # the memory never changes
@@ -416,7 +425,7 @@ def mutate_relation(case: Case, rng: random.Random, kind: str):
             bits.update(mem.encode(rng.randrange(n_goals)))
         return kind, rel, init | _cube(game, bits)
     if kind == "init-drop":
-        starts = sorted(n for n in m.nodes if m.nodes[n]["initial"])
+        starts = [n for n, st_ in enumerate(m.states) if st_.initial]
         if not starts:
             return "none", rel, init
         return kind, rel, init & ~_cube(game, node_bits(rng.choice(starts)))
@@ -434,18 +443,18 @@ def mutate_relation(case: Case, rng: random.Random, kind: str):
     if kind == "memory":
         if n_goals < 2:
             return kind, rel, init
-        target.update(mem.encode(_other_value(rng, mem, m.nodes[v]["goal"])))
+        target.update(mem.encode(_other_value(rng, mem, m.states[v].goal)))
     elif kind == "redirect":
-        inputs = {w.name: m.nodes[v]["state"][w.name] for w in game.variables if w.owner == "env"}
-        same = [w for w in sorted(m.nodes) if w != v
-                and all(m.nodes[w]["state"][k] == x for k, x in inputs.items())]
+        inputs = {w.name: m.states[v].values[w.name] for w in game.variables if w.owner == "env"}
+        same = [w for w in range(len(m.states)) if w != v
+                and all(m.states[w].values[k] == x for k, x in inputs.items())]
         if not same:
             return "drop", rest, init
         target = node_bits(rng.choice(same))
     else:  # output: another value of one output on this step
         outs = [w for w in game.variables if w.owner == "sys"]
         var = rng.choice(outs)
-        values = dict(m.nodes[v]["state"])
+        values = dict(m.states[v].values)
         values[var.name] = _other_value(rng, var, values[var.name])
         for w in game.variables:
             target.update(w.encode(values[w.name]))
@@ -454,7 +463,7 @@ def mutate_relation(case: Case, rng: random.Random, kind: str):
     return kind, rest | new, init
 
 
-def judge_machine(case: Case, kind: str, mutant: nx.DiGraph, tally: dict) -> None:
+def judge_machine(case: Case, kind: str, mutant: Machine, tally: dict) -> None:
     """The verifier rejects the mutant exactly when, and for the reasons, it is wrong."""
     truth = ground_truth(case.ex, mutant, case.sem)
     result = verify_machine(case.game, mutant, init=case.sem)
@@ -486,6 +495,17 @@ def judge_relation(case: Case, kind: str, rel, init, tally: dict) -> None:
             check(dataclasses.replace(case.strategy, relation=rel, init=init), init=case.sem)
 
 
+def judge_mutant(case: Case, on_machine: bool, mfault: str, rfault: str, seed: int,
+                 tally: dict) -> None:
+    """One mutant of `case`: its machine with the fault `mfault` (`on_machine`) or its
+    relation with the fault `rfault`, judged."""
+    rng = random.Random(seed)
+    if on_machine:
+        judge_machine(case, *mutate_machine(case, rng, mfault), tally)
+    else:
+        judge_relation(case, *mutate_relation(case, rng, rfault), tally)
+
+
 def _count(tally: dict, kind: str, truth: dict) -> None:
     bad = any(truth.values())
     tally[kind, bad] = tally.get((kind, bad), 0) + 1
@@ -512,11 +532,7 @@ def test_mutants_of_random_specs():
         case = make_case(text, sem)
         if case is None:  # unrealizable under this reading
             return
-        rng = random.Random(seed)
-        if on_machine:
-            judge_machine(case, *mutate_machine(case, rng, mfault), tally)
-        else:
-            judge_relation(case, *mutate_relation(case, rng, rfault), tally)
+        judge_mutant(case, on_machine, mfault, rfault, seed, tally)
 
     run()
     print("random-spec mutants:", _summary(tally))
@@ -530,7 +546,7 @@ CURATED = {
     "arbiter": (ROOT / "examples" / "arbiter.gr1").read_text(),
     "grid_robot": (ROOT / "examples" / "grid_robot.gr1").read_text(),
     "until": (ROOT / "examples" / "until.gr1").read_text(),
-    "ring": None,  # RING below
+    "ring": None,  # RING (conftest)
 }
 
 
@@ -549,12 +565,7 @@ def test_mutants_of_the_examples():
            st.booleans(), st.sampled_from(MACHINE_FAULTS), st.sampled_from(RELATION_FAULTS),
            st.integers(0, 2**32 - 1))
     def run(name, sem, on_machine, mfault, rfault, seed):
-        case = case_of(name, sem)
-        rng = random.Random(seed)
-        if on_machine:
-            judge_machine(case, *mutate_machine(case, rng, mfault), tally)
-        else:
-            judge_relation(case, *mutate_relation(case, rng, rfault), tally)
+        judge_mutant(case_of(name, sem), on_machine, mfault, rfault, seed, tally)
 
     run()
     cases.clear()
@@ -598,15 +609,6 @@ def _replay_symbolic(case: Case, rel, init, result: Verification) -> None:
 
 # ---- hand-made faults with known answers ---------------------------------------------------
 
-RING = """
-env go : bool
-sys pos : 0..3
-guarantee always pos' = pos | pos' = pos + 1 | pos' = pos - 1
-guarantee always eventually pos = 0
-guarantee always eventually pos = 3
-"""
-
-
 def _ring_case():
     case = make_case(RING, "forall-exists")
     assert case is not None
@@ -615,17 +617,16 @@ def _ring_case():
 
 def test_a_machine_that_stops_moving_is_unfair():
     case = _ring_case()
-    m = case.machine.copy()
+    m = case.machine
     # from every node at pos 3 that leaves it, stay at pos 3 instead
-    for u in list(m.nodes):
-        if m.nodes[u]["state"]["pos"] != 3:
+    for u, su in enumerate(m.states):
+        if su.values["pos"] != 3:
             continue
-        for v in list(m.successors(u)):
-            w = next((w for w in m.nodes if m.nodes[w]["state"] ==
-                      {**m.nodes[v]["state"], "pos": 3}), None)
+        for v in m.successors(u):
+            w = next((w for w, sw in enumerate(m.states) if sw.values ==
+                      {**m.states[v].values, "pos": 3}), None)
             if w is not None and w != v:
-                m.remove_edge(u, v)
-                m.add_edge(u, w)
+                m = _redirected(m, u, v, w)
     result = verify_machine(case.game, m)
     assert verdicts(result) == ground_truth(case.ex, m, "forall-exists")
     assert not result.checks["fairness"].passed, result.report()
@@ -692,9 +693,10 @@ def test_nondeterminism_is_checked_on_every_branch():
 
 def test_malformed_machine():
     case = _ring_case()
-    m = case.machine.copy()
-    n = next(iter(m.nodes))
-    m.nodes[n]["state"] = {**m.nodes[n]["state"], "pos": 7}
+    m = case.machine
+    n = 0
+    bad = {**m.states[n].values, "pos": 7}
+    m = m.with_states({n: dataclasses.replace(m.states[n], values=bad)})
     r = verify_machine(case.game, m)
     assert not r.checks["wellformed"].passed
     assert "pos" in r.checks["wellformed"].counterexample.message
@@ -716,15 +718,14 @@ def test_environment_deadlock_is_not_a_failure():
     case = make_case(text, "forall-exists")
     assert verify_strategy(case.strategy).passed
     assert verify_machine(case.game, case.machine).passed
-    assert case.machine.graph["dead_ends"]
+    assert case.machine.dead_ends
 
 
 # ---- minimised machines ------------------------------------------------------------
 
 @pytest.mark.slow
 def test_minimized_hsr():
-    path = ROOT / "examples" / "hsr_delivery.gr1"
-    game = compile_text(path.read_text(), str(path))
+    game = compile_example("hsr_delivery.gr1")
     machine = minimize(explicit(extract(game, solve(game))), hide_monitors=True)
     assert check(machine, game=game).passed
 
@@ -743,25 +744,24 @@ def test_mutants_of_minimized_machines():
             cases[name] = (case, minimize(case.machine, hide_monitors=True))
         case, small = cases[name]
         rng = random.Random(seed)
-        m = small.copy()
-        n = rng.choice(sorted(m.nodes))
+        m = small
+        nodes = list(range(len(m.states)))
+        n = rng.choice(nodes)
         if fault == "output":
-            var = case.game.var(rng.choice(sorted(m.nodes[n]["state"])))
-            m.nodes[n]["state"] = {**m.nodes[n]["state"]}
-            m.nodes[n]["state"][var.name] = _other_value(rng, var, m.nodes[n]["state"][var.name])
+            values = dict(m.states[n].values)
+            var = case.game.var(rng.choice(sorted(values)))
+            values[var.name] = _other_value(rng, var, values[var.name])
+            m = m.with_states({n: dataclasses.replace(m.states[n], values=values)})
         else:  # move one input label of an edge to another edge's target
-            u, v = rng.choice(sorted(m.edges))
-            labels = list(m.edges[u, v]["inputs"])
+            u, v = rng.choice(_edges(m))
+            moves = {t.target: list(t.inputs) for t in m.transitions[u]}  # in transition order
+            labels = moves[v]
             moved = labels.pop(rng.randrange(len(labels)))
-            w = rng.choice(sorted(m.nodes))
-            if labels:
-                m.edges[u, v]["inputs"] = labels
-            else:
-                m.remove_edge(u, v)
-            if m.has_edge(u, w):
-                m.edges[u, w]["inputs"] = m.edges[u, w]["inputs"] + [moved]
-            else:
-                m.add_edge(u, w, inputs=[moved])
+            w = rng.choice(nodes)
+            if not labels:
+                del moves[v]
+            moves[w] = moves.get(w, []) + [moved]
+            m = m.with_transitions({u: [Transition(t, tuple(xs)) for t, xs in moves.items()]})
         unfolded = expand_minimized(case.game, m)
         truth = ground_truth(case.ex, unfolded, "forall-exists")
         got = verdicts(verify_machine(case.game, m))

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from .. import ast as A
 from ..errors import Location
+from ..walk import fold
 from .slugsin import Names, _keywords, balanced
 
 __all__ = ["MAX_TABLE_BITS"]  # the rest is for to_gr1.py, which prints what is recovered
@@ -33,6 +34,12 @@ def _kids(e) -> tuple:
     if isinstance(e, A.Binary):
         return (e.left, e.right)
     return ()
+
+
+def _connective(e) -> bool:
+    """Is `e` a `!`, `&`, `|`, `->` or `<->` (the connectives printed as they are)?"""
+    return isinstance(e, A.Unary) or (isinstance(e, A.Binary)
+                                      and e.op in ("&", "|", "->", "<->"))
 
 
 def _ref(e):
@@ -79,46 +86,42 @@ class _Recovery:
 
     # ---- supports: the (integer, primed) pairs a formula reads, None if it reads more
     def support(self, e) -> frozenset | None:
-        """Iterative post-order (formulas are deep); memoised by node identity."""
-        memo = self.support_memo
-        stack = [(e, False)]
-        while stack:
-            n, done = stack.pop()
-            if id(n) in memo:
-                continue
-            r = _ref(n)
-            if r is not None and r[0] in self.defines and not r[1]:
-                body = self.defines[r[0]].body
-                if not done:
-                    stack.append((n, True))
-                    stack.append((body, False))
-                    continue
-                memo[id(n)] = memo[id(body)]
-                continue
-            if r is not None:
-                hit = self.bit_of.get(r[0])
-                memo[id(n)] = frozenset({(hit[0].name, r[1])}) if hit else None
-                continue
-            if isinstance(n, A.BoolLit):
-                memo[id(n)] = frozenset()
-                continue
-            kids = _kids(n)
-            if not isinstance(n, (A.Unary, A.Binary)) or not kids:
-                memo[id(n)] = None
-                continue
-            if not done:
-                stack.append((n, True))
-                stack.extend((k, False) for k in kids)
-                continue
-            acc: frozenset | None = frozenset()
-            for k in kids:
-                s = memo[id(k)]
-                if s is None:
-                    acc = None
-                    break
-                acc = acc | s
-            memo[id(n)] = acc
-        return memo[id(e)]
+        """Memoised by node identity."""
+        return fold(e, self._operands, self._support_of, self.support_memo)
+
+    def _body(self, n):
+        """The body of the define `n` recalls (an unprimed reference to it), else None."""
+        r = _ref(n)
+        if r is not None and not r[1] and r[0] in self.defines:
+            return self.defines[r[0]].body
+        return None
+
+    def _operands(self, n) -> tuple:
+        """What the folds over an imported formula compute `n`'s value from: the body of
+        a define it recalls, nothing for a variable, else the operands of a Boolean
+        operator."""
+        if _ref(n) is not None:
+            body = self._body(n)
+            return () if body is None else (body,)
+        return _kids(n) if isinstance(n, (A.Unary, A.Binary)) else ()
+
+    def _support_of(self, n, kids: list) -> frozenset | None:
+        if self._body(n) is not None:
+            return kids[0]
+        r = _ref(n)
+        if r is not None:
+            hit = self.bit_of.get(r[0])
+            return frozenset({(hit[0].name, r[1])}) if hit else None
+        if isinstance(n, A.BoolLit):
+            return frozenset()
+        if not isinstance(n, (A.Unary, A.Binary)):
+            return None
+        acc: frozenset = frozenset()
+        for s in kids:
+            if s is None:
+                return None
+            acc = acc | s
+        return acc
 
     # ---- truth tables over the codes of some integers
     def table(self, e, frame: list[tuple[str, bool]]) -> int:
@@ -139,40 +142,22 @@ class _Recovery:
             pattern = ((1 << (1 << j)) - 1) << (1 << j)
             return pattern * (full // ((1 << period) - 1))
 
-        memo: dict[int, int] = {}
-        stack = [(e, False)]
-        while stack:
-            n, done = stack.pop()
-            if id(n) in memo:
-                continue
+        def value(n, kids: list[int]) -> int:
+            if self._body(n) is not None:
+                return kids[0]
             r = _ref(n)
-            if r is not None and r[0] in self.defines and not r[1]:
-                body = self.defines[r[0]].body
-                if id(body) in memo:
-                    memo[id(n)] = memo[id(body)]
-                else:
-                    stack += [(n, False), (body, False)]
-                continue
             if r is not None:
                 v, i = self.bit_of[r[0]]
-                memo[id(n)] = bitmask(v.name, r[1], i)
-                continue
+                return bitmask(v.name, r[1], i)
             if isinstance(n, A.BoolLit):
-                memo[id(n)] = full if n.value else 0
-                continue
-            kids = _kids(n)
-            if not done:
-                stack.append((n, True))
-                stack.extend((k, False) for k in kids)
-                continue
+                return full if n.value else 0
             if isinstance(n, A.Unary):
-                memo[id(n)] = full & ~memo[id(kids[0])]
-                continue
-            a, b = memo[id(kids[0])], memo[id(kids[1])]
-            op = n.op
-            memo[id(n)] = {"&": a & b, "|": a | b, "xor": a ^ b,
-                           "->": (full & ~a) | b, "<->": full & ~(a ^ b)}[op]
-        return memo[id(e)]
+                return full & ~kids[0]
+            a, b = kids
+            return {"&": a & b, "|": a | b, "xor": a ^ b,
+                    "->": (full & ~a) | b, "<->": full & ~(a ^ b)}[n.op]
+
+        return fold(e, self._operands, value)
 
     def points(self, frame, full: bool = False) -> list[tuple[int, tuple[int, ...]]]:
         """(code point, values) for every point whose codes all encode values (`full`:
@@ -270,35 +255,25 @@ class _Recovery:
     def structural(self, e) -> bool:
         """Is `e` a Boolean combination (`! & | -> <->`) of formulas that each read one
         integer?  Then it is printed with its own structure, not as one sum."""
-        memo = self.structural_memo
-        stack = [(e, False)]
-        while stack:
-            n, done = stack.pop()
-            if id(n) in memo:
-                continue
+        def one_int(n) -> frozenset | None:
             sup = self.support(n)
-            if sup is not None and len(sup) <= 1:
-                memo[id(n)] = not sup or self.nice(n, sup) is not None
-                continue
+            return sup if sup is not None and len(sup) <= 1 else None
+
+        def parts(n) -> tuple:
+            if one_int(n) is not None:
+                return ()
             r = _ref(n)
-            if r is not None and r[0] in self.defines:
-                body = self.defines[r[0]].body
-                if not done:
-                    stack += [(n, True), (body, False)]
-                    continue
-                memo[id(n)] = memo[id(body)]
-                continue
-            if not (isinstance(n, A.Unary) or (isinstance(n, A.Binary)
-                                               and n.op in ("&", "|", "->", "<->"))):
-                memo[id(n)] = False
-                continue
-            kids = _kids(n)
-            if not done:
-                stack.append((n, True))
-                stack.extend((k, False) for k in kids)
-                continue
-            memo[id(n)] = all(memo[id(k)] for k in kids)
-        return memo[id(e)]
+            if r is not None:  # a define stands for its body; another variable is no part
+                return (self.defines[r[0]].body,) if r[0] in self.defines else ()
+            return _kids(n) if _connective(n) else ()
+
+        def value(n, kids: list[bool]) -> bool:
+            sup = one_int(n)
+            if sup is not None:
+                return not sup or self.nice(n, sup) is not None
+            return bool(kids) and all(kids)  # no parts: neither a connective nor a define
+
+        return fold(e, parts, value, self.structural_memo)
 
     def nice(self, n, sup: frozenset):
         """The comparison `n` (reading the one integer of `sup`) is, if it is short: a
@@ -424,26 +399,16 @@ class _Recovery:
 
 def _const(e):
     """The value of a formula without variables (constants only), as a BoolLit."""
-    memo: dict[int, bool] = {}
-    stack = [(e, False)]
-    while stack:
-        n, done = stack.pop()
+    def value(n, kids: list[bool]) -> bool:
         if isinstance(n, A.BoolLit):
-            memo[id(n)] = n.value
-            continue
-        kids = _kids(n)
-        if not done:
-            stack.append((n, True))
-            stack.extend((k, False) for k in kids)
-            continue
-        vals = [memo[id(k)] for k in kids]
+            return n.value
         if isinstance(n, A.Unary):
-            memo[id(n)] = not vals[0]
-        else:
-            a, b = vals
-            memo[id(n)] = {"&": a and b, "|": a or b, "xor": a != b, "->": (not a) or b,
-                           "<->": a == b}[n.op]
-    return A.BoolLit(memo[id(e)], e.loc)
+            return not kids[0]
+        a, b = kids
+        return {"&": a and b, "|": a or b, "xor": a != b, "->": (not a) or b,
+                "<->": a == b}[n.op]
+
+    return A.BoolLit(fold(e, _kids, value), e.loc)
 
 
 def _fold(n, kids):

@@ -46,12 +46,14 @@ name is kept in each declaration's location and in `Imported.names`.
 from __future__ import annotations
 
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 from .. import ast as A
 from ..errors import (Location, SpeccError, SpeccNameError, SpeccSyntaxError, SpeccTypeError,
                       SpeccUnsupportedError)
+from ..walk import postorder
 
 __all__ = ["parse_slugsin", "read_slugsin", "SECTIONS"]
 
@@ -358,22 +360,8 @@ class Emitter:
         self.prefix = prefix
 
     def emit(self, root: _Node) -> tuple[list[A.DefineDecl], A.Expr]:
-        indeg: dict[int, int] = {}
-        order: list[_Node] = []  # post-order of the DAG (children before parents)
-        seen: set[int] = set()
-        stack = [(root, False)]
-        while stack:
-            n, done = stack.pop()
-            if done:
-                order.append(n)
-                continue
-            if id(n) in seen:
-                continue
-            seen.add(id(n))
-            stack.append((n, True))
-            for a in n.args:
-                indeg[id(a)] = indeg.get(id(a), 0) + 1
-                stack.append((a, False))
+        order = postorder(root, lambda n: n.args)  # the DAG, children before parents
+        indeg = Counter(id(a) for n in order for a in n.args)
         shared = {id(n) for n in order
                   if indeg.get(id(n), 0) > 1 and n.op not in ("var", "const")
                   and not (n.op == "!" and n.args[0].op in ("var", "const"))}
@@ -449,6 +437,8 @@ def read_slugsin(text: str, file: str = "<input>") -> Imported:
             primed = var is not None
         if var is None:
             raise _unknown(t, loc, variables, text)
+        if section is None:  # not reached: formulas are parsed only inside a section
+            raise SpeccSyntaxError("a formula before the first section", loc, source=text)
         check_reads(section, var, primed, loc, text, t)
         return var, primed
 

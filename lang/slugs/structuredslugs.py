@@ -486,8 +486,8 @@ class _Importer:
                 raise SpeccSyntaxError("too many `:`; an integer is declared `name:lo...hi`", loc,
                                        source=self.source)
             bounds = parts[1].split("...")
-            m = [_RANGE.match(b) for b in bounds]
-            if len(bounds) != 2 or not all(m):
+            m = [r for b in bounds if (r := _RANGE.match(b)) is not None]
+            if len(bounds) != 2 or len(m) != 2:
                 raise SpeccSyntaxError("an integer is declared `name:lo...hi` with two numbers and "
                                        "three dots, e.g. `x:0...7`", loc, source=self.source)
             lo, hi = int(m[0].group(1)), int(m[1].group(1))
@@ -512,9 +512,9 @@ class _Importer:
                                    A.TRange(A.Num(lo, loc), A.Num(hi, loc), loc), loc))
             return
         self._unique(text, loc)
-        var = Var(text, names.add(text), owner, loc)
-        self.bools[text] = var
-        items.append(A.VarDecl(owner, (var.name,), (), A.TBool(loc), loc))
+        bool_var = Var(text, names.add(text), owner, loc)
+        self.bools[text] = bool_var
+        items.append(A.VarDecl(owner, (bool_var.name,), (), A.TBool(loc), loc))
 
     def _unique(self, name: str, loc: Location) -> None:
         prev = self.bools.get(name) or self.ints.get(name)
@@ -536,7 +536,7 @@ class _Importer:
                 continue
             if ln.text.startswith("#"):
                 continue
-            if section is None:
+            if section is None or section_line is None:  # (set together)
                 raise SpeccSyntaxError("this line comes before the first section; start the file "
                                        "with a section such as [INPUT]", line_loc(self.file, ln),
                                        source=self.source)

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from .. import ast as A
 from ..errors import SpeccUsageError
 from ..printer import format_spec
+from ..walk import fold, preorder
 from .recover import (MAX_TABLE_BITS, _find_integers, _ident, _Int, _kids, _range_lines,
                             _Recovery)
 from .slugsin import Names, lines_of, read_slugsin
@@ -97,31 +98,24 @@ def _sections_of(text: str) -> tuple[dict[int, str], dict[int, str], list[int], 
 
 def _depth_cut(e, names: Names, out: list[A.DefineDecl]):
     """`e` with every subformula deeper than `_CUT_DEPTH` levels moved into a define."""
-    depth: dict[int, int] = {}
-    built: dict[int, object] = {}
-    stack = [(e, False)]
-    while stack:
-        n, done = stack.pop()
-        if id(n) in built:
-            continue
-        kids = _kids(n) if isinstance(n, (A.Unary, A.Binary)) else ()
-        if not done and kids:
-            stack.append((n, True))
-            stack.extend((k, False) for k in kids)
-            continue
+    def operands(n) -> tuple:
+        return _kids(n) if isinstance(n, (A.Unary, A.Binary)) else ()
+
+    def cut(n, kids: list[tuple]) -> tuple:
+        """(`n` rebuilt over its cut operands, its depth now)."""
         if not kids:
-            built[id(n)], depth[id(n)] = n, 1
-            continue
-        new = [built[id(k)] for k in kids]
-        d = 1 + max(depth[id(k)] for k in kids)
-        node = (A.Unary(n.op, new[0], n.loc) if isinstance(n, A.Unary)
-                else A.Binary(n.op, new[0], new[1], n.loc))
+            return n, 1
+        new = [k for k, _d in kids]
+        d = 1 + max(d for _k, d in kids)
+        node: A.Expr = (A.Unary(n.op, new[0], n.loc) if isinstance(n, A.Unary)
+                        else A.Binary(n.op, new[0], new[1], n.loc))
         if d >= _CUT_DEPTH:
-            name = names.fresh("part")
+            name = names.fresh("part")  # numbered in fold's order: the last operand first
             out.append(A.DefineDecl(name, (), node, n.loc))
             node, d = A.Name(name, n.loc), 1
-        built[id(n)], depth[id(n)] = node, d
-    return built[id(e)]
+        return node, d
+
+    return fold(e, operands, cut)[0]
 
 
 # ---- the conversion ------------------------------------------------------------------------
@@ -251,16 +245,18 @@ def _recover(imp, items: list, section_of):
     range_items = {k: name for name, ks in ranges.items() if name in ints for k in ks}
     bit0 = {v.decl_index: v for v in ints.values()}
     other_bits = {b for v in ints.values() for b in v.bits[1:]}
-    decls, rest, dropped_rest = [], [], {}
+    decls: list[A.Item] = []
+    rest: list[A.Item] = []
+    dropped_rest: dict[int, str] = {}
     for k, it in enumerate(items):
         if isinstance(it, A.VarDecl):
             if it.names[0] in other_bits:
                 continue
-            v = bit0.get(k)
-            if v is not None:
+            iv = bit0.get(k)
+            if iv is not None:
                 loc = it.loc
-                it = A.VarDecl(v.owner, (v.name,), (),
-                               A.TRange(A.Num(v.lo, loc), A.Num(v.hi, loc), loc), loc)
+                it = A.VarDecl(iv.owner, (iv.name,), (),
+                               A.TRange(A.Num(iv.lo, loc), A.Num(iv.hi, loc), loc), loc)
             decls.append(it)
             continue
         if k in range_items:
@@ -292,29 +288,25 @@ def _rewrite_prop(rec: _Recovery, body):
 
 
 def _unused_defines(items: list, reasons: dict[int, str]):
-    used: set[str] = set()
     defs = {it.name: it for it in items if isinstance(it, A.DefineDecl)}
-    todo = [it.body for i, it in enumerate(items) if isinstance(it, A.Prop) and i not in reasons]
-    seen: set[int] = set()
-    while todo:
-        e = todo.pop()
-        if id(e) in seen:
-            continue
-        seen.add(id(e))
-        if isinstance(e, A.Name) and e.id in defs and e.id not in used:
-            used.add(e.id)
-            todo.append(defs[e.id].body)
-        elif isinstance(e, A.Temporal):
-            todo.append(e.expr)
-        elif isinstance(e, A.Quant):
-            todo += [e.lo, e.hi, e.body]
-        elif isinstance(e, A.InSet):
-            todo += [e.expr, *e.members]
-        elif isinstance(e, A.InRange):
-            todo += [e.expr, e.lo, e.hi]
-        else:
-            todo += list(_kids(e))
-    out, new_reasons = [], {}
+
+    def reads(e) -> tuple:  # a define's name reads its body
+        if isinstance(e, A.Name) and e.id in defs:
+            return (defs[e.id].body,)
+        if isinstance(e, A.Temporal):
+            return (e.expr,)
+        if isinstance(e, A.Quant):
+            return (e.lo, e.hi, e.body)
+        if isinstance(e, A.InSet):
+            return (e.expr, *e.members)
+        if isinstance(e, A.InRange):
+            return (e.expr, e.lo, e.hi)
+        return _kids(e)
+
+    kept = [it.body for i, it in enumerate(items) if isinstance(it, A.Prop) and i not in reasons]
+    used = {e.id for e in preorder(kept, reads) if isinstance(e, A.Name) and e.id in defs}
+    out: list = []
+    new_reasons: dict[int, str] = {}
     for i, it in enumerate(items):
         if isinstance(it, A.DefineDecl) and it.name not in used:
             continue

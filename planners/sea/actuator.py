@@ -120,7 +120,7 @@ def continuous_model(params: SEAParams, p: int, *, rigid: bool = False) -> Actua
     B1F = np.linalg.solve(E, np.kron(Ip, B0F))
     if rigid:
         sel = {"S": [0, 1], "Sz": [1, 0], "S_delta": None, "S_motor_velocity": [0, 1]}
-        names = ("z", "zdot")
+        names: tuple[str, ...] = ("z", "zdot")
     else:
         sel = {"S": [0, 1, 0, 1], "Sz": [1, 0, 1, 0], "S_delta": [1, 0, 0, 0],
                "S_motor_velocity": [0, 0, 0, 1]}

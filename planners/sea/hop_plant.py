@@ -62,7 +62,7 @@ class SEAHopPlant:
         self._events: list[dict] = []
         self._plan = plan_result            # a `PlanResult` made elsewhere, or planned at crouch
         self._report = None
-        self._airborne_v = None
+        self._airborne_v: float | None = None
         self.jumps = 0
         self.flights: list[dict] = []
 

@@ -28,7 +28,7 @@ import numpy as np
 from .actuator import ActuatorModel, continuous_model
 from .discretize import discretize
 from .errors import ModelError
-from .robot import Robot
+from .robot import ContactModel, Robot
 
 __all__ = ["DiscreteModel", "Linearization", "build_model", "impedance", "linearize",
            "equilibrium"]
@@ -103,6 +103,12 @@ class Linearization:
     CJ: np.ndarray | None
     a_hat: np.ndarray | None
 
+    def contact_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(W, CJ, a_hat); a `ModelError` for a robot without contacts."""
+        if self.W is None or self.CJ is None or self.a_hat is None:
+            raise ModelError("the linearization has no contact terms (the robot has no contacts)")
+        return self.W, self.CJ, self.a_hat
+
 
 def linearize(model: DiscreteModel, X: np.ndarray) -> Linearization:
     """Linearise along the iterate X (N x nx): F' elimination, (2.20) and the contact wrench."""
@@ -127,12 +133,13 @@ def linearize(model: DiscreteModel, X: np.ndarray) -> Linearization:
     bias = F_b @ model.B_F.T
     W = CJ = a_hat = None
     if robot.contact is not None:
-        W, CJ, a_hat = _wrench_terms(robot, z, zd, model.dt)
+        W, CJ, a_hat = _wrench_terms(robot, robot.contact, z, zd, model.dt)
     return Linearization(A_lin=A_lin, B_lin=B_lin, bias=bias, F_x=F_x, F_u=F_u, F_b=F_b,
                          q=q, qd=qd, W=W, CJ=CJ, a_hat=a_hat)
 
 
-def _wrench_terms(robot: Robot, z: np.ndarray, zd: np.ndarray, dt: float):
+def _wrench_terms(robot: Robot, contact: ContactModel, z: np.ndarray, zd: np.ndarray,
+                  dt: float):
     """(W, CJ, a_hat) for n = 0..N-2 from finite differences of the iterate.
 
     v = (z[n+1] - z[n]) / dT from positions, a = (z'[n+1] - z'[n]) / dT from the
@@ -143,8 +150,8 @@ def _wrench_terms(robot: Robot, z: np.ndarray, zd: np.ndarray, dt: float):
     q = robot.actuator_to_joint(z[:-1])
     L = robot.moment_arm(q)
     T, Tp = 1.0 / L, -robot.moment_arm_slope(q) / L ** 3
-    W = robot.contact.required_wrench(q, T * v, Tp * v ** 2 + T * a)
-    CJ = robot.contact.wrench_jacobian(q) * T[..., None, :]
+    W = contact.required_wrench(q, T * v, Tp * v ** 2 + T * a)
+    CJ = contact.wrench_jacobian(q) * T[..., None, :]
     return W, CJ, a
 
 

@@ -75,6 +75,12 @@ class LPSolution:
     phi: np.ndarray | None = None
     objective: float = float("nan")
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, u, phi) of an optimum; a `ModelError` for a failed solve."""
+        if not self.ok or self.x is None or self.u is None or self.phi is None:
+            raise ModelError(f"the LP has no solution ({self.status})")
+        return self.x, self.u, self.phi
+
 
 class LPBackend(Protocol):
     """The LP of one (model, task), built once; `update` then `solve` per iteration."""
@@ -91,7 +97,8 @@ def _z_bounds(task: Task, z_base: np.ndarray, trust_region: float) -> tuple[np.n
 
 
 def _wrench_rhs(lin: Linearization) -> np.ndarray:
-    return lin.W - np.einsum("nwi,ni->nw", lin.CJ, lin.a_hat)
+    W, CJ, a_hat = lin.contact_terms()
+    return W - np.einsum("nwi,ni->nw", CJ, a_hat)
 
 
 class _Triplets:
@@ -134,6 +141,9 @@ class HighsLP:
         nc = 0 if contact is None else contact.basis.shape[0]
         self.N, self.nx, self.p, self.nc = N, nx, p, nc
         n1 = np.arange(N - 1)
+        n_: np.ndarray  # index grids of 2 or 3 axes, from np.meshgrid
+        k_: np.ndarray
+        e_: np.ndarray
         # column offsets
         oP = N * nx
         oU = oP + N * nc
@@ -153,7 +163,7 @@ class HighsLP:
         r += (N - 1) * nx
         # contact wrench: basis^T Phi_n - CJ_n S (x_{n+1} - x_n)/dT = W_n - CJ_n a_n
         self._rows_w = np.zeros(0, dtype=np.int32)
-        if nc:
+        if contact is not None and nc:
             n_, w_, c_ = np.meshgrid(n1, np.arange(3), np.arange(nc), indexing="ij")
             T.add(r + n_ * 3 + w_, oP + n_ * nc + c_, contact.basis[c_, w_])
             si, sk = np.nonzero(act.S)
@@ -233,7 +243,7 @@ class HighsLP:
         self._pass()
         self._changed = np.concatenate([np.arange(s.start, s.stop) for s in
                                         ([self._sA, self._sB] + ([self._sWn1, self._sWn0] if nc else []))])
-        self._basis = None
+        self._basis: highspy.HighsBasis | None = None
 
     def _pass(self) -> None:
         self.h.passModel(self.ncol, self.nrow, self.value.size,
@@ -247,7 +257,7 @@ class HighsLP:
         parts = [-lin.A_lin[:N - 1].ravel(), -lin.B_lin[:N - 1].ravel()]
         if self.nc:
             # CJ_n S / dT on x_{n+1}, its negative on x_n (entries along S's nonzeros)
-            g = lin.CJ[:, :, self._S_i] * self._S_v / dt
+            g = lin.contact_terms()[1][:, :, self._S_i] * self._S_v / dt
             parts += [-g.ravel(), g.ravel()]
         return np.concatenate(parts)
 
@@ -270,7 +280,9 @@ class HighsLP:
                            vals.tolist()):
             h.changeCoeff(r, c, v)
         rows = np.concatenate([self._rows_dyn, self._rows_w, self._rows_z])
-        h.changeRowsBounds(rows.size, rows, self.row_lo[rows], self.row_hi[rows])
+        # highspy's stub (1.16) omits Highs.changeRowsBounds, which every version has
+        h.changeRowsBounds(rows.size, rows, self.row_lo[rows],  # type: ignore[attr-defined]
+                           self.row_hi[rows])
 
     def solve(self) -> LPSolution:
         h = self.h
@@ -309,7 +321,7 @@ class CvxpyLP:
         self.nc = 0 if model.robot.contact is None else model.robot.contact.basis.shape[0]
         N, nx, p = task.N, act.nx, act.p
         if parametric:
-            self._par = {
+            self._par: dict[str, cp.Parameter | list[cp.Parameter]] = {
                 "A": [cp.Parameter((nx, nx)) for _ in range(N - 1)],
                 "B": [cp.Parameter((nx, p)) for _ in range(N - 1)],
                 "bias": cp.Parameter((N - 1, nx)),
@@ -362,7 +374,7 @@ class CvxpyLP:
         d = {"A": list(lin.A_lin[:N - 1]), "B": list(lin.B_lin[:N - 1]),
              "bias": lin.bias[:N - 1], "zlo": zlo, "zhi": zhi}
         if self.nc:
-            d["CJ"] = list(lin.CJ)
+            d["CJ"] = list(lin.contact_terms()[1])
             d["wrhs"] = _wrench_rhs(lin)
         return d
 
@@ -372,11 +384,12 @@ class CvxpyLP:
             self.problem = self._build(d)
             return
         for k, v in d.items():
-            if isinstance(v, list):
-                for par, val in zip(self._par[k], v):
-                    par.value = val
+            par = self._par[k]
+            if isinstance(par, list):
+                for one, val in zip(par, v):
+                    one.value = val
             else:
-                self._par[k].value = v
+                par.value = v
 
     def solve(self) -> LPSolution:
         cp = self._cp

@@ -98,10 +98,11 @@ class TaurusArm:
 
     def default_task(self) -> Task:
         """Maximise the actuator's retraction speed at t_N (cost 2.24), Table 2.6 limits."""
-        return Task(N=105, dt=0.005, z_init=self.z_nominal, z_final=self.z_nominal,
-                    z_min=0.0911, z_max=0.1389, delta_max=0.01, motor_velocity_max=0.3,
-                    current_max=3.0, trust_region=0.1,
-                    velocity_gain=-1.0,      # minimise z'_N: V* = -z'_N (L < 0)
+        zn = np.array([self.z_nominal])  # one actuator: vectors of length p = 1
+        return Task(N=105, dt=0.005, z_init=zn, z_final=zn,
+                    z_min=np.array([0.0911]), z_max=np.array([0.1389]), delta_max=0.01,
+                    motor_velocity_max=0.3, current_max=3.0, trust_region=0.1,
+                    velocity_gain=np.array([-1.0]),  # minimise z'_N: V* = -z'_N (L < 0)
                     alpha=1e-8, gamma=0.0, tolerance=1e-3, max_iterations=40)
 
 

@@ -332,7 +332,7 @@ def consistency(result, *, model: str | None = None, **options) -> ConsistencyRe
         z_error_max=float(np.max(np.abs(ez))), z_error_rms=float(np.sqrt(np.mean(ez ** 2))),
         zdot_error_max=float(np.max(np.abs(sim.zdot - zd_plan))),
         z_final_error=float(np.max(np.abs(ez[-1]))),
-        delta_max=None if rigid else float(np.max(np.abs(sim.delta))),
+        delta_max=None if sim.delta is None else float(np.max(np.abs(sim.delta))),
         closure_drift=sim.closure_drift,
         contact_violation=_contact_violation(robot, sim.q, sim.qd, task.dt),
         contact_violation_plan=_contact_violation(

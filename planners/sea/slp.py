@@ -167,6 +167,8 @@ def plan(robot: Robot, *, task: Task | None = None, rigid: bool = False,
     if task.p != robot.p:
         raise ModelError(f"the task is for {task.p} actuators, the robot {robot.name!r} has {robot.p}")
     max_iterations = task.max_iterations if max_iterations is None else max_iterations
+    if max_iterations < 1:
+        raise ModelError(f"the SLP needs max_iterations >= 1, got {max_iterations}")
     tolerance = task.tolerance if tolerance is None else tolerance
     model = build_model(robot, rigid=rigid, discretization=discretization, dt=task.dt)
     act = model.actuator
@@ -182,7 +184,8 @@ def plan(robot: Robot, *, task: Task | None = None, rigid: bool = False,
 
     log: list[IterationRecord] = []
     X_in = None
-    best = None                              # (X*, U*, Phi*, linearisation, v*)
+    best: tuple[np.ndarray, np.ndarray, np.ndarray, Linearization, float] | None = None
+    #                                        (X*, U*, Phi*, linearisation, v*)
     converged = False
     for j in range(1, max_iterations + 1):
         t0 = time.perf_counter()
@@ -194,12 +197,13 @@ def plan(robot: Robot, *, task: Task | None = None, rigid: bool = False,
         sol = lp.solve()
         t3 = time.perf_counter()
         if sol.ok:
-            X_in, X_hat, X_base = X_hat, sol.x, sol.x
-            err = float(np.linalg.norm(X_in - sol.x, 2))
-            v = float(task.velocity_gain @ (act.S @ sol.x[-1]))
-            best = (sol.x, sol.u, sol.phi, lin, v)
+            x, u, phi = sol.arrays()
+            X_in, X_hat, X_base = X_hat, x, x
+            err = float(np.linalg.norm(X_in - x, 2))
+            v = float(task.velocity_gain @ (act.S @ x[-1]))
+            best = (x, u, phi, lin, v)
             rec = IterationRecord(j, sol.status, True, err, v, sol.objective, tr,
-                                  t1 - t0, t2 - t1, t3 - t2, sol.x @ act.Sz.T)
+                                  t1 - t0, t2 - t1, t3 - t2, x @ act.Sz.T)
         else:
             if X_in is None:
                 raise InfeasibleError(f"the first LP of {robot.name!r} failed ({sol.status}); "
@@ -213,6 +217,8 @@ def plan(robot: Robot, *, task: Task | None = None, rigid: bool = False,
         if sol.ok and j > 1 and rec.error < tolerance:
             converged = True
             break
+    if best is None:  # not reached: the first iteration either succeeds or raises
+        raise InfeasibleError(f"no LP of {robot.name!r} succeeded")
     X, U, Phi, lin, v = best
     return PlanResult(robot=robot, task=task, model=model, backend=backend, converged=converged,
                       iterations=len(log), v_star=v, x=X, u=U, phi=Phi, x_init=x_init,
