@@ -9,9 +9,13 @@ explicit  tables per state of the reachable Mealy machine (`explicit(strategy)`)
           a step is a look-up (Python dict, C binary search by input code).
 symbolic  a branching program compiled from the strategy's BDDs: its size grows
           with BDD nodes, not with states; a step evaluates one BDD per output bit.
-auto      explicit when the closed loop has at most `AUTO_LIMIT` reachable states
-          (counted symbolically, nothing is enumerated to decide), else symbolic;
-          symbolic too for C when the inputs take more than 64 bits.
+auto      explicit when the explicit machine has at most `AUTO_LIMIT` states and
+          `AUTO_TRANSITIONS` transitions (both counted on the BDDs,
+          `synth.strategy.explicit_size`: nothing is enumerated to decide), else
+          symbolic; symbolic too for C when the inputs take more than 64 bits.
+          `explicit` itself refuses a machine beyond `synth.strategy.EXPLICIT_LIMIT`
+          transitions, and the explicit C form more than 64 input bits, before
+          anything is enumerated (usage errors).
 
 The generated text depends only on the strategy (spec text, -D values,
 initial reading, seed): it carries the spec's SHA-256 and specc's version,
@@ -27,14 +31,15 @@ from dataclasses import dataclass, field
 from specc.lang.errors import SpeccUsageError
 from specc.synth.contract import controller_schema, machine_schema, public_inputs
 from specc.synth.machine import Machine
-from specc.synth.strategy import SymbolicStrategy, explicit
+from specc.synth.strategy import SymbolicStrategy, explicit, explicit_size
 
 from .c import c_explicit, c_fields, c_symbolic
-from .model import (ExplicitTables, Meta, SymbolicProgram, count_reachable, explicit_tables,
-                    meta, symbolic_program)
+from .model import (ExplicitTables, Meta, SymbolicProgram, explicit_tables, meta,
+                    symbolic_program)
 from .python import python_explicit, python_symbolic
 
-__all__ = ["generate", "Generated", "FORMS", "TARGETS", "AUTO_LIMIT", "choose_form",
+__all__ = ["generate", "Generated", "FORMS", "TARGETS", "AUTO_LIMIT", "AUTO_TRANSITIONS",
+           "choose_form",
            "explicit_tables", "symbolic_program", "ExplicitTables", "SymbolicProgram", "Meta",
            "python_explicit", "python_symbolic", "c_explicit", "c_symbolic", "c_fields",
            "controller_schema", "machine_schema"]
@@ -42,6 +47,8 @@ __all__ = ["generate", "Generated", "FORMS", "TARGETS", "AUTO_LIMIT", "choose_fo
 FORMS = ("explicit", "symbolic", "auto")
 TARGETS = ("python", "c")
 AUTO_LIMIT = 20000  # reachable states up to which `auto` picks the explicit form
+AUTO_TRANSITIONS = 100_000  # and transitions (a few seconds to enumerate, minimise, verify)
+C_INPUT_BITS = 64  # the explicit C form packs the inputs into one uint64_t
 
 
 @dataclass
@@ -55,15 +62,29 @@ class Generated:
 
 
 def choose_form(strategy: SymbolicStrategy, form: str = "auto", *,
-                machine: Machine | None = None, limit: int = AUTO_LIMIT) -> str:
-    """Resolve `auto`: explicit iff at most `limit` reachable states (or a machine is given)."""
+                machine: Machine | None = None, limit: int | None = None,
+                transitions: int | None = None, target: str | None = None) -> str:
+    """Resolve `auto`: explicit iff the explicit machine has at most `limit` states
+    (default `AUTO_LIMIT`) and `transitions` transitions (default `AUTO_TRANSITIONS`),
+    or a machine is given; for `target` "c", symbolic when the inputs take more than
+    64 bits, and an explicit `form` with that many is refused (`SpeccUsageError`)."""
     if form not in FORMS:
         raise SpeccUsageError(f"unknown form {form!r}; choose one of: " + ", ".join(FORMS))
+    wide = target == "c" and _input_bits(strategy) > C_INPUT_BITS
+    if form == "explicit" and wide:
+        raise SpeccUsageError(f"the explicit C form packs the inputs into {C_INPUT_BITS} bits; "
+                              f"this spec has {_input_bits(strategy)} input bits: use "
+                              f"--form symbolic")
     if form != "auto":
         return form
     if machine is not None:
         return "explicit"
-    return "explicit" if count_reachable(strategy) <= limit else "symbolic"
+    if wide:
+        return "symbolic"
+    size = explicit_size(strategy)
+    states = AUTO_LIMIT if limit is None else limit
+    moves = AUTO_TRANSITIONS if transitions is None else transitions
+    return "explicit" if size.states <= states and size.transitions <= moves else "symbolic"
 
 
 def _input_bits(strategy: SymbolicStrategy) -> int:
@@ -76,7 +97,7 @@ def _size(t: ExplicitTables) -> str:
 
 def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
              machine: Machine | None = None, prefix: str = "ctrl",
-             base: str = "controller", auto_limit: int = AUTO_LIMIT) -> Generated:
+             base: str = "controller", auto_limit: int | None = None) -> Generated:
     """Compile `strategy` into a controller for `target` ("python" or "c").
 
     `machine`: the explicit machine to tabulate (default `explicit(strategy)`;
@@ -85,10 +106,7 @@ def generate(strategy: SymbolicStrategy, target: str, *, form: str = "auto",
     file name (without suffix) the source includes the header by."""
     if target not in TARGETS:
         raise SpeccUsageError(f"unknown target {target!r}; choose one of: " + ", ".join(TARGETS))
-    auto = form == "auto"
-    form = choose_form(strategy, form, machine=machine, limit=auto_limit)
-    if auto and target == "c" and machine is None and _input_bits(strategy) > 64:
-        form = "symbolic"  # the explicit C form packs the inputs into 64 bits
+    form = choose_form(strategy, form, machine=machine, limit=auto_limit, target=target)
     if form == "explicit":
         if machine is None:
             machine = explicit(strategy)

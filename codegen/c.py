@@ -9,16 +9,22 @@ passed by pointer, typed input and output structs, and
 returning `CTRL_OK`, `CTRL_ERR_ASSUMPTION` (inputs outside the assumptions;
 state and outputs untouched), `CTRL_ERR_NOT_RESET` or `CTRL_ERR_NULL`.  The
 `ctrl` prefix is a parameter.  Field names are the spec names made C
-identifiers (`O[2]` -> `O_2`); Booleans are `bool`, integers the smallest of
+identifiers (`O[2]` -> `O_2`); Boolean inputs are `uint8_t` (0 false, any other
+value true: the caller fills them), Boolean outputs `bool`, integers the smallest of
 `int8_t`/`int16_t`/`int32_t` that holds their range, enumerations a C enum
 `ctrl_<name>_t` with constants `CTRL_<name>_<value>`.  Clean under
-`gcc -std=c99 -Wall -Wextra -Werror -pedantic` (checked by tests/test_codegen.py).
+`gcc -std=c99 -Wall -Wextra -Werror -pedantic` (checked by tests/test_codegen.py),
+whatever the names hold: comments, string literals and the header name are quoted
+by `_comment`, `_cstr` and `_include_name`, names longer than a C99 string literal
+may be are char arrays, and derived names are kept apart from the API's
+(tests/test_codegen_escaping.py).
 """
 from __future__ import annotations
 
 import re
 
 from specc.lang.errors import SpeccUsageError
+from specc.lang.quoting import printable
 
 from .model import ExplicitTables, Meta, SymbolicProgram
 
@@ -50,16 +56,59 @@ def _unsigned(bits: int) -> str:
     raise ValueError(bits)  # pragma: no cover
 
 
+# C99 5.2.4.1: the longest string literal (after concatenation) every compiler takes;
+# `-pedantic` warns beyond it.  Longer strings become char arrays (`_Ctx.string`).
+MAX_LITERAL = 4095
+
+
+def _bytes(s: str) -> bytes:
+    # a surrogate stands for an undecodable byte of a file name: write that byte back
+    return s.encode("utf-8", "surrogateescape")
+
+
 def _cstr(s: str) -> str:
+    """`s` as a C string literal: printable ASCII as itself but for `"`, `\\` and `?`
+    (escaped: `??=` would be a trigraph), every other byte in octal (`\\303\\251`: an
+    octal escape takes at most three digits, where `\\x` would swallow a following
+    hex digit)."""
     out = []
-    for ch in s:
-        if ch in '"\\':
+    for b in _bytes(s):
+        ch = chr(b)
+        if ch in '"\\?':
             out.append("\\" + ch)
-        elif 32 <= ord(ch) < 127:
+        elif 32 <= b < 127:
             out.append(ch)
         else:
-            out.append("".join(f"\\x{b:02x}" for b in ch.encode("utf-8")))
+            out.append(f"\\{b:03o}")
     return '"' + "".join(out) + '"'
+
+
+def _cchar(b: int) -> str:
+    """One byte as a C character constant."""
+    ch = chr(b)
+    if 32 <= b < 127 and ch not in "'\\?":
+        return f"'{ch}'"
+    return f"'\\{b:03o}'"
+
+
+def _comment(text: str) -> str:
+    """`text` for the inside of a `/* ... */` comment: one line (`printable`), with no
+    `*/` to end it, no `/*` to nest (`-Wcomment`) and no `??` to begin a trigraph (`??/`
+    at the end of a line splices it)."""
+    s = printable(text).replace("*/", "* /").replace("/*", "/ *")
+    return re.sub(r"\?(?=\?)", "? ", s)
+
+
+def _include_name(base: str) -> str:
+    """`base` checked for `#include "base.h"`: a header name has no escapes (C99 6.4.7),
+    so a name that a quote, a backslash, a newline or a comment would break is refused."""
+    bad = any(ch in "\"\\'" or not ch.isprintable() for ch in base)
+    if bad or "??" in base or "/*" in base or "//" in base or not base:
+        raise SpeccUsageError(f"the C files cannot be named {printable(base)!r}: the source "
+                              "includes the header by that name, and a header name may not "
+                              "hold quotes, backslashes, control characters, `??`, `/*` or "
+                              "`//`; choose another -o")
+    return base
 
 
 class CField:
@@ -84,20 +133,42 @@ class CField:
         return str(int(value))
 
 
+# what the C API declares itself (docs/codegen.md), without the prefix: a variable's
+# enumeration constants, macros and types are renamed around these
+_API_CONSTANTS = ("OK", "ERR_ASSUMPTION", "ERR_NOT_RESET", "ERR_NULL", "KIND_BOOL", "KIND_INT",
+                  "KIND_ENUM", "NUM_INPUTS", "NUM_OUTPUTS", "NUM_STATES", "NUM_TRANSITIONS",
+                  "NUM_BP_NODES", "STATE_BITS", "SPEC_SHA256", "SPECC_VERSION", "FORM")
+_API_NAMES = ("status_t", "kind_t", "var_info_t", "state_t", "inputs_t", "outputs_t", "reset",
+              "step", "input_info", "output_info")
+_STATE_FIELDS = ("unused", "ready", "node", "bits")
+
+
 def c_fields(schema: dict, prefix: str = "ctrl") -> tuple[list[CField], list[CField]]:
-    """The C fields of the inputs and the outputs (unique names across both)."""
+    """The C fields of the inputs and the outputs (unique names across both).
+
+    Every name derived from a spec name is distinct from the others and from the
+    API's own (`CTRL_ERR_ASSUMPTION`, `ctrl_status_t`, ...): a clash gets a `_2`.
+    Names the generator keeps for itself end in `_` (`ctrl_out_`, the header guard
+    `CTRL_CONTROLLER_H_`), which no derived name does."""
     P = prefix.upper()
     taken: set[str] = set()
 
-    def unique(s: str) -> str:
+    def unique(s: str, kind: str) -> str:
         base, k = s, 2
-        while s in taken or s.lower() in ("unused", "ready", "node", "bits"):
+        while s in taken or s.lower() in _STATE_FIELDS or \
+                (kind == "enum" and f"{s}_t" in _API_NAMES):
             s = f"{base}_{k}"
             k += 1
         taken.add(s)
         return s
 
-    consts_taken: set[str] = set()
+    names = [(part, e, unique(_ident(e["name"]), e["type"]))
+             for part in ("inputs", "outputs") for e in schema[part]]
+    # the constants of enumerations are chosen last, around every other name
+    consts_taken = {f"{P}_{c}" for c in _API_CONSTANTS} | {f"{prefix}_{n}" for n in _API_NAMES}
+    for _part, e, f in names:
+        consts_taken |= {f"{prefix}_{f}_t"} if e["type"] == "enum" else \
+            {f"{P}_{f}_MIN", f"{P}_{f}_MAX"} if e["type"] == "int" else set()
 
     def const(s: str) -> str:
         base, k = s, 2
@@ -107,27 +178,25 @@ def c_fields(schema: dict, prefix: str = "ctrl") -> tuple[list[CField], list[CFi
         consts_taken.add(s)
         return s
 
-    out = []
-    for part in ("inputs", "outputs"):
-        fields = []
-        for e in schema[part]:
-            f = unique(_ident(e["name"]))
-            if e["type"] == "bool":
-                fields.append(CField(e, f, "bool", ()))
-            elif e["type"] == "enum":
-                cs = tuple(const(f"{P}_{f}_{_ident(v)}") for v in e["values"])
-                fields.append(CField(e, f, f"{prefix}_{f}_t", cs))
+    out: dict[str, list[CField]] = {"inputs": [], "outputs": []}
+    for part, e, f in names:
+        if e["type"] == "bool":
+            # an input is a byte the caller fills: any value but 0 is true (a `bool` the
+            # caller set to 2 is undefined behaviour to read); outputs the C writes
+            out[part].append(CField(e, f, "uint8_t" if part == "inputs" else "bool", ()))
+        elif e["type"] == "enum":
+            cs = tuple(const(f"{P}_{f}_{_ident(v)}") for v in e["values"])
+            out[part].append(CField(e, f, f"{prefix}_{f}_t", cs))
+        else:
+            for t, lo, hi in _INT_TYPES:
+                if lo <= e["lo"] and e["hi"] <= hi:
+                    break
             else:
-                for t, lo, hi in _INT_TYPES:
-                    if lo <= e["lo"] and e["hi"] <= hi:
-                        break
-                else:
-                    raise SpeccUsageError(f"variable {e['name']!r}: the C back end supports "
-                                          f"integer ranges within int32_t, not "
-                                          f"{e['lo']}..{e['hi']}")
-                fields.append(CField(e, f, t, ()))
-        out.append(fields)
-    return out[0], out[1]
+                raise SpeccUsageError(f"variable {e['name']!r}: the C back end supports "
+                                      f"integer ranges within int32_t, not "
+                                      f"{e['lo']}..{e['hi']}")
+            out[part].append(CField(e, f, t, ()))
+    return out["inputs"], out["outputs"]
 
 
 def _rows(items: list[str], indent: str = "    ", width: int = 99) -> str:
@@ -149,8 +218,9 @@ def _array(ctype: str, name: str, items: list[str]) -> str:
 
 
 def _stamp(m: Meta, what: str) -> str:
-    body = "\n".join(" * " + line for line in m.lines())
-    return f"/* {what} for {m.spec}, generated by specc; do not edit.\n *\n{body}\n */\n"
+    body = "\n".join(" * " + _comment(line) for line in m.lines())
+    return (f"/* {what} for {_comment(m.spec)}, generated by specc; do not edit.\n *\n"
+            f"{body}\n */\n")
 
 
 class _Ctx:
@@ -160,14 +230,15 @@ class _Ctx:
         self.p = prefix
         self.P = prefix.upper()
         self.meta = meta
-        self.base = base
+        self.base = _include_name(base)
+        self.pool: list[str] = []  # char arrays of the strings too long for a literal
         self.schema = schema
         self.ins, self.outs = c_fields(schema, prefix)
 
     # ---- the header -----------------------------------------------------------
     def header(self, state_struct: str, extra_macros: list[str]) -> str:
         p, P = self.p, self.P
-        guard = f"{P}_{_ident(self.base).upper()}_H"
+        guard = f"{P}_{_ident(self.base).upper()}_H_"  # ends in `_`: no derived name does
         o = [_stamp(self.meta, "C header"), f"#ifndef {guard}", f"#define {guard}", "",
              "#include <stdbool.h>", "#include <stdint.h>", "",
              "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
@@ -186,13 +257,13 @@ class _Ctx:
               f"}} {p}_status_t;", ""]
         for f in self.ins + self.outs:
             if f.kind == "enum":
-                o.append(f"/* {f.name} */")
+                o.append(f"/* {_comment(f.name)} */")
                 o.append("typedef enum {")
                 o += [f"    {c} = {i}{',' if i + 1 < len(f.consts) else ''}"
                       for i, c in enumerate(f.consts)]
                 o.append(f"}} {f.ctype};")
             elif f.kind == "int":
-                o.append(f"#define {P}_{f.field}_MIN {f.lo}  /* {f.name} */")
+                o.append(f"#define {P}_{f.field}_MIN {f.lo}  /* {_comment(f.name)} */")
                 o.append(f"#define {P}_{f.field}_MAX {f.hi}")
         o.append("")
         for what, fields in (("inputs", self.ins), ("outputs", self.outs)):
@@ -201,7 +272,8 @@ class _Ctx:
             if not fields:
                 o.append(f"    char unused; /* the spec has no {what} */")
             for f in fields:
-                o.append(f"    {f.ctype} {f.field}; /* {f.name}: {self._type_text(f)} */")
+                o.append(f"    {f.ctype} {f.field}; /* "
+                         f"{_comment(f.name + ': ' + self._type_text(f))} */")
             o.append(f"}} {p}_{what}_t;")
             o.append("")
         o.append(state_struct)
@@ -229,26 +301,37 @@ class _Ctx:
     @staticmethod
     def _type_text(f: CField) -> str:
         if f.kind == "bool":
-            return "bool"
+            return "bool" if f.ctype == "bool" else "bool, 0 false and any other value true"
         if f.kind == "enum":
             return "{" + ", ".join(f.entry["values"]) + "}"
         return f"{f.lo}..{f.hi}"
 
     # ---- source pieces --------------------------------------------------------
+    def string(self, s: str) -> str:
+        """A C expression of the string `s`: a literal, or for one longer than
+        `MAX_LITERAL` bytes the name of a char array added to `self.pool`."""
+        data = _bytes(s)
+        if len(data) <= MAX_LITERAL:
+            return _cstr(s)
+        name = f"{self.p}_string{len(self.pool)}_"
+        chars = [_cchar(b) for b in data] + ["'\\0'"]
+        self.pool.append(f"static const char {name}[{len(chars)}] = {{\n{_rows(chars)}\n}};")
+        return name
+
     def source_head(self) -> str:
         p = self.p
-        o = [_stamp(self.meta, "C source"), f'#include "{self.base}.h"', "",
-             "#include <stddef.h>", ""]
+        self.pool = []
+        o = []
         for f in self.ins + self.outs:
             if f.kind == "enum":
-                names = ", ".join(_cstr(v) for v in f.entry["values"])
+                names = ", ".join(self.string(v) for v in f.entry["values"])
                 o.append(f"static const char *const {p}_names_{f.field}_[] = {{{names}}};")
         for what, fields in (("input", self.ins), ("output", self.outs)):
             rows = []
             for f in fields:
                 kind = {"bool": "BOOL", "int": "INT", "enum": "ENUM"}[f.kind]
                 vals = f"{p}_names_{f.field}_" if f.kind == "enum" else "NULL"
-                rows.append(f"    {{{_cstr(f.name)}, {self.P}_KIND_{kind}, {f.lo}, {f.hi}, "
+                rows.append(f"    {{{self.string(f.name)}, {self.P}_KIND_{kind}, {f.lo}, {f.hi}, "
                             f"{vals}}}")
             if not rows:
                 rows = [f"    {{NULL, {self.P}_KIND_BOOL, 0, 0, NULL}} /* none */"]
@@ -256,7 +339,11 @@ class _Ctx:
             o.append(",\n".join(rows))
             o.append("};")
         o.append("")
-        return "\n".join(o) + "\n"
+        head = [_stamp(self.meta, "C source"), f'#include "{self.base}.h"', "",
+                "#include <stddef.h>", ""]
+        if self.pool:
+            head += ["/* the names longer than a C99 string literal may be */", *self.pool, ""]
+        return "\n".join(head + o) + "\n"
 
     def checks(self) -> list[str]:
         """Statements returning 1 when an input value is outside its declared range."""
@@ -277,8 +364,8 @@ class _Ctx:
 
     def code_of(self, f: CField) -> str:
         """The expression of the field's code (value - lo, index or 0/1) as uint32_t."""
-        if f.kind == "bool":
-            return f"(in->{f.field} ? 1u : 0u)"
+        if f.kind == "bool":  # a uint8_t: every value but 0 is true
+            return f"(in->{f.field} != 0 ? 1u : 0u)"
         if f.kind == "enum":
             return f"(uint32_t)in->{f.field}"
         return f"(uint32_t)((int64_t)in->{f.field} - (int64_t)({f.lo}))"
@@ -431,7 +518,7 @@ def c_symbolic(prog: SymbolicProgram, m: Meta, *, prefix: str = "ctrl",
              f"node 0 is the\n * constant true; node n tests bit {p}_var_[n] of the evaluation "
              f"vector (the {nc} current\n * state bits, then the {nx} next input bits) and "
              f"follows {p}_lo_[n] (0) or {p}_hi_[n] (1) */")
-    o.append(f"/* current bits: {_layout(prog)} */")
+    o.append(f"/* current bits: {_comment(_layout(prog))} */")
     o.append(_array(var_t, f"{p}_var_", [str(v) for v in prog.var]))
     o.append(_array(edge_t, f"{p}_lo_", [str(v) for v in prog.low]))
     o.append(_array(edge_t, f"{p}_hi_", [str(v) for v in prog.high]))

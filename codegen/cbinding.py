@@ -10,7 +10,11 @@ two entry points:
     ctl = CController(lib, prefix="ctrl", schema=generated_schema)
     ctl.reset(inputs); ctl.step(inputs)               # dicts in spec names and values
 
-Status codes become the exceptions of the interpreted controller
+The inputs are checked as every form checks them (`synth.contract.check_inputs`)
+before a byte reaches the C: a missing or unknown name or a value of the wrong
+type is an `InputError`, a value outside its range an `AssumptionViolation`
+(ctypes would store 258 in an `int8_t` as 2, and take `"false"` as a true
+Boolean).  Status codes become the exceptions of the interpreted controller
 (`CTRL_ERR_ASSUMPTION` -> `AssumptionViolation`, `CTRL_ERR_NOT_RESET` ->
 `NotResetError`), so every form is interchangeable.  No state lives in Python
 but the `ctrl_state_t` buffer.
@@ -24,15 +28,16 @@ import subprocess
 from typing import Mapping
 
 from specc.lang.errors import SpeccUsageError
-from specc.synth.contract import AssumptionViolation, ControllerError, NotResetError
+from specc.synth.contract import (AssumptionViolation, ControllerError, NotResetError,
+                                  check_inputs)
 
 from .c import c_fields
 
 __all__ = ["compile_shared", "CController", "CFLAGS", "find_compiler"]
 
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-pedantic", "-O2"]
-_CTYPES = {"bool": ctypes.c_bool, "int8_t": ctypes.c_int8, "int16_t": ctypes.c_int16,
-           "int32_t": ctypes.c_int32}
+_CTYPES = {"bool": ctypes.c_bool, "uint8_t": ctypes.c_uint8, "int8_t": ctypes.c_int8,
+           "int16_t": ctypes.c_int16, "int32_t": ctypes.c_int32}  # an enumeration: int
 
 
 def find_compiler() -> str | None:
@@ -91,7 +96,11 @@ class CController:
         self.state_buf = ctypes.create_string_buffer(4096)
 
     def raw(self, fn, inputs: Mapping) -> tuple[int, dict | None]:
-        """Call `fn` (reset or step): (status, outputs or None)."""
+        """Call `fn` (reset or step) on `inputs` as they are: (status, outputs or None).
+
+        Nothing is checked here: each value is stored as its field's C type stores it
+        (an enumeration name that is not declared becomes an index out of range), which
+        is how the tests reach the C's own checks.  `reset` and `step` check first."""
         x = self.In()
         for f in self.ins:
             v = inputs[f.name]
@@ -110,7 +119,7 @@ class CController:
         return rc, out
 
     def _call(self, fn, inputs: Mapping) -> dict:
-        rc, out = self.raw(fn, inputs)
+        rc, out = self.raw(fn, check_inputs(self.schema["inputs"], inputs))
         if rc == 1:
             raise AssumptionViolation("C: CTRL_ERR_ASSUMPTION", dict(inputs))
         if rc == 2:

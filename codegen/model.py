@@ -31,6 +31,8 @@ import importlib.metadata
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from specc.lang.errors import SpeccUsageError
+from specc.lang.quoting import printable
 from specc.synth.contract import controller_schema, hidden_bits, public_inputs, value_code
 from specc.synth.machine import Machine
 from specc.synth.strategy import MEMORY, SymbolicStrategy, reachable
@@ -62,14 +64,15 @@ class Meta:
 
     def lines(self) -> list[str]:
         consts = ", ".join(f"{k}={_const(v)}" for k, v in self.consts) or "(none)"
+        # every line is `printable`: one line, whatever the file name or a constant holds
         return [
-            f"spec      {self.spec}",
+            f"spec      {printable(self.spec)}",
             f"sha256    {self.sha256}",
-            f"consts    {consts}",
+            f"consts    {printable(consts)}",
             f"init      {self.init}",
             f"seed      {self.seed}",
             f"form      {self.form} ({self.size})",
-            f"generator specc {self.version}",
+            f"generator specc {printable(self.version)}",
         ]
 
 
@@ -97,6 +100,23 @@ def _width(entry: dict) -> int:
         return 1
     size = len(entry["values"]) if t == "enum" else entry["hi"] - entry["lo"] + 1
     return (size - 1).bit_length()
+
+
+def _undetermined(names: list[str], bug: str) -> Exception:
+    """The error for an environment variable a controller would compute but cannot.
+
+    A controller computes the environment's monitor variables (named `__...`) instead
+    of reading them, since the compiler makes each a function of the state.  One that
+    is not is a spec's own variable named with that prefix: the user's to rename.  (A
+    monitor of the compiler's that is not determined would be a bug of ours.)"""
+    if not names:
+        return ValueError(bug)  # pragma: no cover - a bug of ours
+    it = "them" if len(names) > 1 else "it"
+    return SpeccUsageError(
+        f"the environment variable{'s' if len(names) > 1 else ''} {', '.join(names)} "
+        f"{'are' if len(names) > 1 else 'is'} named like specc's monitor variables (a leading "
+        f"`__`), which a controller computes instead of reading, but the spec does not "
+        f"determine {it} from the state: rename {it}")
 
 
 # ---- explicit ----------------------------------------------------------------------
@@ -153,11 +173,15 @@ def explicit_tables(machine: Machine, schema: dict) -> ExplicitTables:
         node_out.append(tuple(st[v] for v in outs))
         node_int.append(tuple(data.goal if v == MEMORY else st[v] for v in internal))
         row: dict[int, int] = {}
+        seen: dict[int, Mapping] = {}
         for x, s in sorted(machine.moves(n), key=lambda move: move[1]):
             c = code_of(x)
             if row.setdefault(c, s) != s:
-                raise ValueError(f"state {n} has two moves on one input: the machine is not "
-                                 "deterministic in the inputs a controller reads")
+                unread = [k for k in machine.inputs if x[k] != seen[c][k]]
+                raise _undetermined(unread, f"state {n} has two moves on one input: the "
+                                    "machine is not deterministic in the inputs a controller "
+                                    "reads")
+            seen.setdefault(c, x)
         for k in sorted(row):
             keys.append(k)
             succ.append(row[k])
@@ -314,8 +338,8 @@ def symbolic_program(strategy: SymbolicStrategy, *, sift: bool = True) -> Symbol
                 # an env monitor's next value must be a function of the state and the inputs
                 other = b.exist(ynext, rel & ~b.var(nb))
                 if (nexts[-1][1] & other & reach) != b.false:
-                    raise ValueError(f"the environment monitor bit {bit} is not determined by "
-                                     "the state and the inputs")
+                    raise _undetermined([v.name], f"the environment monitor bit {bit} is not "
+                                        "determined by the state and the inputs")
     rest = [bit for v in computed for bit in v.bits]
     init = _lexmin(strategy, strategy.init)
     init_allowed = b.exist(rest, init)

@@ -82,10 +82,19 @@ class _DDBackend:
         care = set(care_vars)
         if u == self.false:
             return 0
-        extra = self.support(u) - care
+        support = self.support(u)
+        extra = support - care
         if extra:
             u = self.exist(extra, u)
-        return int(self.bdd.count(u, nvars=len(care)))
+            support -= extra
+        # CUDD counts in a double: count over the support, then scale by the care bits
+        # it does not read in exact integers, so that e.g. 2,000 care bits of which a
+        # few are read still count (a double ends near 2^1024)
+        try:
+            n = int(self.bdd.count(u, nvars=len(support)))
+        except (RuntimeError, OverflowError) as e:  # dd: "overflow of integer type double"
+            raise OverflowError(f"more than 2^1023 assignments ({e})") from None
+        return n << (len(care) - len(support))
 
     def pick_iter(self, u, care_vars):
         return self.bdd.pick_iter(u, care_vars=set(care_vars))
@@ -100,6 +109,24 @@ class _DDBackend:
         return None
 
 
+def _address_space_limit() -> int | None:
+    """The address space this process may use (`ulimit -v`, RLIMIT_AS), None if unlimited.
+
+    Under such a limit CUDD is told of it: its tables are sized for a quarter of it
+    (dd's default, 1 GiB, would grow them into allocations the limit refuses: "CUDD:
+    unable to allocate ..."), and its hard limit (`max_memory`, Cudd_SetMaxMemory) is
+    half of it, the rest left to Python.  Past that CUDD's allocation fails cleanly,
+    dd raises, and the CLI reports "out of memory" with exit 2.  docs/cli.md, "Limits"."""
+    try:
+        import resource
+        soft, _hard = resource.getrlimit(resource.RLIMIT_AS)
+    except (ImportError, OSError, ValueError):  # pragma: no cover - not POSIX
+        return None
+    if soft == resource.RLIM_INFINITY or soft <= 0:
+        return None
+    return soft
+
+
 class CuddBackend(_DDBackend):
     """CUDD through dd.cudd, dynamic reordering on (sifting)."""
 
@@ -108,7 +135,12 @@ class CuddBackend(_DDBackend):
     def __init__(self):
         import dd.cudd as cudd
         self._cudd = cudd
-        super().__init__(cudd.BDD())
+        limit = _address_space_limit()
+        if limit is None:
+            super().__init__(cudd.BDD())
+        else:  # tables sized for a quarter of it, and CUDD's own hard stop at half
+            super().__init__(cudd.BDD(max(16 * 2**20, min(2**30, limit // 4))))
+            self.bdd.configure(max_memory=limit // 2)
         self.bdd.configure(reordering=True)
 
     def and_exists(self, u, v, names):

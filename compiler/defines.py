@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Iterable
 
 from specc.lang import SpeccUsageError
+from specc.lang.numbers import MAX_INT_DIGITS, digits_message
 
 __all__ = ["parse_defines"]
 
@@ -26,6 +27,9 @@ def parse_defines(items: Iterable[str]) -> dict[str, int | bool]:
         if v in ("true", "false"):
             out[name] = v == "true"
             continue
+        digits = v.lstrip("+-").replace("_", "").lstrip("0")
+        if len(digits) > MAX_INT_DIGITS:  # refused before int() meets Python's own limit
+            raise SpeccUsageError(f"-D {name}=...: " + digits_message(len(digits))) from None
         try:
             out[name] = int(v)
         except ValueError:

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from specc.lang import ast as A
 from specc.lang.errors import (Diagnostic, Location, SpeccNameError, SpeccRangeError,
                                SpeccTypeError, SpeccUsageError)
+from specc.lang.numbers import digits_message, too_large
 from specc.lang.printer import format_expr
 
 from . import ir
@@ -495,6 +496,8 @@ class _Elaborator:
 
     def _e_Binary(self, e, scope, nxt):
         op = e.op
+        if op in ("&", "|"):
+            return self._chain(e, scope, nxt)
         l, lt = self.expr(e.left, scope, nxt)
         r, rt = self.expr(e.right, scope, nxt)
         if op in A.BOOL_OPS:
@@ -507,8 +510,36 @@ class _Elaborator:
         if op in A.ARITH_OPS:
             self._want(lt, INT, e.left, f"the operands of `{op}`")
             self._want(rt, INT, e.right, f"the operands of `{op}`")
-            return self._arith(op, l, r, e), INT
+            node = self._arith(op, l, r, e)
+            if (isinstance(node, ir.IConst) and too_large(node.value)) or (
+                    isinstance(node, ir.Mul) and too_large(node.factor)):
+                raise SpeccRangeError(digits_message(subject=f"the result of `{op}`"), e.loc)
+            return node, INT
         return self._compare(op, l, lt, r, rt, e, scope), BOOL
+
+    def _chain(self, e, scope, nxt):
+        """`a & b & c ...` (or `|`): the parser's left-associated chain taken in a loop,
+        not by recursion, so that its length is not limited by Python's stack.  The
+        operands are checked in the order the binary nodes would check them."""
+        operands = []
+        n = e
+        while isinstance(n, A.Binary) and n.op == e.op:
+            operands.append(n.right)
+            n = n.left
+        operands.append(n)
+        operands.reverse()
+        what = f"the operands of `{e.op}`"
+        parts, first = [], None
+        for i, o in enumerate(operands):
+            f, t = self.expr(o, scope, nxt)
+            if i == 0:
+                first = t
+            else:
+                if i == 1:
+                    self._want(first, BOOL, operands[0], what)
+                self._want(t, BOOL, o, what)
+            parts.append(f)
+        return (ir.mk_and(parts, e.loc) if e.op == "&" else ir.mk_or(parts, e.loc)), BOOL
 
     def _arith(self, op, l, r, e):
         if op == "+":

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 from specc.lang.errors import Location
 from specc.lang.errors import SpeccUnsupportedError
+from specc.lang.quoting import printable
 from specc.lang.walk import fold, postorder
 
 from . import ir
@@ -87,7 +88,8 @@ def _header(spec: GR1Spec, fmt: str) -> list[str]:
         version = "unknown"
     digest = hashlib.sha256(spec.source.encode("utf-8")).hexdigest()
     name = spec.file.replace("\\", "/").rsplit("/", 1)[-1] or "<input>"
-    out = [f"# {fmt} written by specc {version} from {name} (sha256 {digest})"]
+    # one comment line whatever the file name holds (a newline would start spec text)
+    out = [f"# {fmt} written by specc {version} from {printable(name)} (sha256 {digest})"]
     consts = {k: v for k, v in spec.consts.items() if isinstance(v, (bool, int))}
     if consts:
         shown = ", ".join(f"{k}={str(v).lower() if isinstance(v, bool) else v}"
@@ -99,7 +101,7 @@ def _header(spec: GR1Spec, fmt: str) -> list[str]:
 
 
 def _where(loc: Location | None) -> str:
-    return f" ({loc.file}:{loc.line})" if loc is not None and loc.line else ""
+    return f" ({printable(loc.file)}:{loc.line})" if loc is not None and loc.line else ""
 
 
 # ---- .slugsin: a circuit backend for the bit-blaster -------------------------------------

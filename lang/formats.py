@@ -1,12 +1,14 @@
 """Reading a spec in any format specc knows: one entry point for the CLI and the API.
 
-    parse_as(fmt, text, file) -> ast.Spec      fmt: "gr1", "structuredslugs" or "slugsin"
+    parse_as(fmt, text, file) -> ast.Spec      fmt: "gr1", "structuredslugs", "slugsin" or
+                                               "spectra"
     format_for(path) -> fmt                    the default format of a file, by extension
     read_source(path, fmt) -> (text, name, fmt)  a spec file's text ("-": standard input),
                                                the name it is reported by, and its format
 
 The importers of other tools' formats live in `specc.lang.slugs` (`structuredslugs.py`,
-`slugsin.py`) and are imported only when a file of theirs is read; both produce the `.gr1` AST, so compiling and solving an
+`slugsin.py`), and of Spectra in `specc.lang.spectra`; each is imported only when a file of
+its format is read, and each produces the `.gr1` AST, so compiling and solving an
 imported spec is the same pipeline as for `.gr1` text.  docs/formats.md says
 what each Slugs construct becomes and which are not supported.
 """
@@ -21,14 +23,20 @@ from .errors import SpeccSyntaxError, SpeccUsageError
 from .parser import parse
 from .errors import SpeccUnsupportedError
 
-__all__ = ["FORMATS", "EXTENSIONS", "format_for", "parse_as", "read_source",
+__all__ = ["FORMATS", "EXTENSIONS", "MAX_SOURCE_BYTES", "format_for", "parse_as", "read_source",
            "SpeccUnsupportedError"]
 
-FORMATS = ("gr1", "structuredslugs", "slugsin")
+FORMATS = ("gr1", "structuredslugs", "slugsin", "spectra")
 
 # `.structureslugs` is how one of Slugs' own examples misspells the extension
 EXTENSIONS = {".structuredslugs": "structuredslugs", ".structureslugs": "structuredslugs",
-              ".slugsin": "slugsin"}
+              ".slugsin": "slugsin", ".spectra": "spectra"}
+
+# The largest spec file specc reads (docs/cli.md).  Read up to one byte more and no
+# further: an endless input (`/dev/zero`, a pipe whose writer never stops) is
+# refused at the limit instead of filling the memory.  The largest spec of the
+# corpora is under 1 MiB.
+MAX_SOURCE_BYTES = 64 * 2**20
 
 
 
@@ -41,6 +49,9 @@ def _parser(fmt: str):
     if fmt == "slugsin":
         from .slugs.slugsin import parse_slugsin
         return parse_slugsin
+    if fmt == "spectra":
+        from .spectra import parse_spectra
+        return parse_spectra
     return None
 
 
@@ -62,16 +73,26 @@ def read_source(path: str | os.PathLike, fmt: str | None = None) -> tuple[str, s
     `SpeccUsageError` everywhere."""
     path = os.fspath(path)
     fmt = fmt or format_for(path)
-    if path == "-":
-        return sys.stdin.read(), "<stdin>", fmt
+    name = "<stdin>" if path == "-" else path
     try:
-        with open(path, encoding="utf-8") as f:
-            return f.read(), path, fmt
+        if path == "-":
+            stdin = getattr(sys.stdin, "buffer", sys.stdin)  # a test's StringIO has none
+            data = stdin.read(MAX_SOURCE_BYTES + 1)
+        else:
+            with open(path, "rb") as f:
+                data = f.read(MAX_SOURCE_BYTES + 1)
+    except OSError as e:
+        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
+    if len(data) > MAX_SOURCE_BYTES:
+        raise SpeccUsageError(f"cannot read {name}: larger than {MAX_SOURCE_BYTES >> 20} MiB, "
+                              "the most specc reads as a spec")
+    try:
+        text = data if isinstance(data, str) else data.decode("utf-8")
     except UnicodeDecodeError as e:
         raise SpeccUsageError(f"cannot read {path}: not UTF-8 text ({e.reason} at byte "
                               f"{e.start})") from None
-    except OSError as e:
-        raise SpeccUsageError(f"cannot read {path}: {e.strerror or e}") from None
+    # as text mode reads a file: "\r\n" and a lone "\r" end a line
+    return text.replace("\r\n", "\n").replace("\r", "\n"), name, fmt
 
 
 def parse_as(fmt: str, text: str, file: str = "<input>") -> A.Spec:

@@ -17,6 +17,7 @@ from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInpu
 
 from . import ast as A
 from .errors import Location, SpeccError, SpeccSyntaxError
+from .numbers import int_literal
 
 __all__ = ["parse", "grammar_text", "lark_parser"]
 
@@ -184,7 +185,7 @@ class _Build(Transformer):
 
     @v_args(meta=True)
     def or_(self, meta, c):
-        return A.Binary("|", c[0], c[1], self._loc(meta))
+        return self._chain("|", meta, c)
 
     @v_args(meta=True)
     def xor(self, meta, c):
@@ -192,7 +193,17 @@ class _Build(Transformer):
 
     @v_args(meta=True)
     def and_(self, meta, c):
-        return A.Binary("&", c[0], c[1], self._loc(meta))
+        return self._chain("&", meta, c)
+
+    def _chain(self, op: str, meta, c):
+        """`a op b op c ...`, flattened by `_flatten_and_check` into one node: rebuilt
+        here, in a loop, as the left-associated AST the grammar defines."""
+        if not isinstance(c[0], _Spine):  # pragma: no cover - every chain is flattened
+            return A.Binary(op, c[0], c[1], self._loc(meta))
+        e = c[1]
+        for m, right in zip(c[0].metas, c[2:]):
+            e = A.Binary(op, e, right, self._loc(m))
+        return e
 
     @v_args(meta=True)
     def tbinary(self, meta, c):
@@ -244,7 +255,7 @@ class _Build(Transformer):
 
     @v_args(meta=True)
     def num(self, meta, c):
-        return A.Num(int(c[0]), self._loc(meta))
+        return A.Num(int_literal(str(c[0]), self._loc(meta)), self._loc(meta))
 
     @v_args(meta=True)
     def true(self, meta, c):
@@ -327,8 +338,23 @@ def _one_of(words: list[str]) -> str:
 
 # Deeper nesting is refused with a located error: the transformer and the compiler
 # passes recurse over the tree and would overflow Python's stack (real specs nest
-# about 10 levels; a chain `a & b & ...` of n operands nests n levels).
+# about 10 levels).  A chain of one associative operator, `a & b & ...` or
+# `a | b | ...`, does not nest: it counts as one level whatever its length
+# (`_flatten_and_check`), and the compiler takes its operands in a loop.
 MAX_NESTING = 200
+
+# the rules whose left-recursive chains are flattened (grammar.lark: disj, conj)
+_CHAINS = ("and_", "or_")
+
+
+class _Spine:
+    """The first child of a flattened chain: the positions of its binary nodes,
+    innermost (`a op b`) first, so that each rebuilt node keeps its own span."""
+
+    __slots__ = ("metas",)
+
+    def __init__(self, metas: list):
+        self.metas = metas
 
 
 def _too_deep(loc: Location, text: str) -> SpeccSyntaxError:
@@ -337,15 +363,29 @@ def _too_deep(loc: Location, text: str) -> SpeccSyntaxError:
                             "`forall`/`exists`", loc, source=text)
 
 
-def _check_nesting(tree: Tree, text: str, file: str) -> None:
+def _flatten_and_check(tree: Tree, text: str, file: str) -> None:
+    """Refuse nesting deeper than MAX_NESTING; flatten each chain of `&` (or of `|`)
+    into one node `[_Spine, operand, operand, ...]`, in place.
+
+    LALR builds `a & b & c` as `and_(and_(a, b), c)`: a left spine as deep as the
+    chain is long.  Iterative (the check itself must not recurse), leftmost node
+    first, so the error points at the first place that is too deep."""
     stack = [(tree, 0)]
-    while stack:  # iterative (the check itself must not recurse), leftmost node first
+    while stack:
         node, depth = stack.pop()
         if depth > MAX_NESTING:
             m = node.meta
             loc = (Location(file) if getattr(m, "empty", True)
                    else Location(file, m.line, m.column, m.end_line, m.end_column))
             raise _too_deep(loc, text)
+        if node.data in _CHAINS and not isinstance(node.children[0], _Spine):
+            spine = [node]
+            while isinstance(spine[-1].children[0], Tree) and \
+                    spine[-1].children[0].data == node.data:
+                spine.append(spine[-1].children[0])
+            spine.reverse()  # innermost first
+            node.children = [_Spine([s.meta for s in spine]), spine[0].children[0],
+                             *(s.children[1] for s in spine)]
         stack.extend((c, depth + 1) for c in reversed(node.children) if isinstance(c, Tree))
 
 
@@ -357,7 +397,7 @@ def parse(text: str, file: str = "<input>") -> A.Spec:
         tree = lark_parser().parse(text)
     except UnexpectedInput as e:
         raise _syntax_error(e, text, file) from None
-    _check_nesting(tree, text, file)
+    _flatten_and_check(tree, text, file)
     try:
         items = _Build(file).transform(tree)
     except VisitError as e:  # lark wraps what the transformer raises

@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import Callable, Mapping, Sequence
 
 from . import ast as A
+from .quoting import printable
 from .walk import fold
 
 __all__ = ["format_expr", "format_item", "format_spec", "format_type"]
@@ -210,6 +211,14 @@ def format_item(item: A.Item) -> str:
 
 
 def _comment(text: str) -> str:
+    # a comment ends at a newline: each line of the text (as an editor breaks it, at a
+    # carriage return too) is a comment of its own, so that nothing in it (a file name
+    # in a header) becomes spec text
+    lines = text.splitlines()
+    if text and lines != [text]:
+        return "\n".join(_comment(line) for line in lines)
+    if not text.isprintable():  # a control character, an undecodable byte of a file name
+        text = printable(text)
     if text.startswith("#"):
         return text
     return "# " + text if text else "#"

@@ -14,14 +14,14 @@ as objects with the documented API (docs/design.md, docs/architecture.md).
 
 from .adapter import Controller, PlantAdapter
 from .executor import POLICIES, Executor, RunResult, RuntimeConfigError, run
-from .trace import TRACE_VERSION, TraceError, TraceWriter, read_trace
+from .trace import TRACE_VERSION, Trace, TraceError, TraceWriter, read_trace
 from .hsr_sim import Break, HSRSimError, HSRSimulation, make_hsr_plant, parse_breaks
 from .plot import hsr_series, plot_hsr
 
 __all__ = [
     "Executor", "run", "RunResult", "POLICIES", "RuntimeConfigError",
     "PlantAdapter", "Controller",
-    "TraceWriter", "read_trace", "TraceError", "TRACE_VERSION",
+    "TraceWriter", "read_trace", "Trace", "TraceError", "TRACE_VERSION",
     "HSRSimulation", "make_hsr_plant", "parse_breaks", "Break", "HSRSimError",
     "plot_hsr", "hsr_series",
 ]

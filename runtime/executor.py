@@ -15,7 +15,7 @@ environment broke its promise: the system is released, docs/semantics.md) from
 a guarantee violation (a bug in the controller or in the plant's wiring).
 What happens after an assumption violation is the declared `policy`:
 
-stop     end the run; the trace's last record says why
+stop     end the run; the trace's last record says why (and its end record)
 hold     keep the last outputs, let the plant's clock advance (`plant.hold()`,
          or `tick()` if it has none), and read the inputs again; after
          `max_hold` refused readings in a row, stop
@@ -172,6 +172,10 @@ class Executor:
             self.result.wall_s = _time.perf_counter() - t0
             metrics = getattr(self.plant, "metrics", None)
             self.result.plant_metrics = dict(metrics()) if callable(metrics) else {}
+        # the run finished (an exception above skips this): the trace says so, and how,
+        # so that a reader tells a complete trace from a cut-off one
+        if self.trace is not None:
+            self.trace.end(self.result.steps, self.result.status, self.result.reason)
         return self.result
 
     def _stop(self, reason: str, inputs: Mapping, events: list) -> None:

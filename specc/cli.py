@@ -3,8 +3,8 @@
     specc check FILE [--from gr1|structuredslugs|slugsin] [-D NAME=VALUE ...] [--init SEMANTICS]
                 [--backend cudd|autoref] [--json] [--no-deadlock-check]
     specc synth FILE --emit python|c|json|dot|svg|png [-o OUT] [--form explicit|symbolic|auto]
-                [--seed N] [--no-minimize] [--prefix NAME] [--from ...] [-D ...] [--init ...]
-                [--backend ...]
+                [--picture auto|full|summary] [--seed N] [--no-minimize] [--prefix NAME]
+                [--from ...] [-D ...] [--init ...] [--backend ...]
     specc convert FILE --to gr1|slugsin|structuredslugs [-o OUT] [--from ...] [-D ...]
 
 Exit status: 0 realizable (for `synth`: the controller was written; for `convert`:
@@ -37,9 +37,13 @@ __all__ = ["main", "EXIT_REALIZABLE", "EXIT_UNREALIZABLE", "EXIT_INVALID", "EXIT
 
 EXIT_REALIZABLE, EXIT_UNREALIZABLE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3
 
-EMITS = ("python", "c", "json", "dot", "svg", "png")
+# what `synth --emit` writes: its choices and both help texts are made from this table
+EMITS = {"python": "a Python module", "c": "a C99 header and source",
+         "json": "the machine in Slugs' JSON", "dot": "the machine as Graphviz DOT",
+         "svg": "the machine drawn as SVG", "png": "the machine drawn as PNG"}
+TABLES = ("json", "dot", "svg", "png")  # the emits made from the explicit machine
+PICTURES = ("auto", "full", "summary")
 CONVERT_TO = ("gr1", "slugsin", "structuredslugs")
-AUTO_STATES = 20000  # --form auto: explicit up to this many reachable states
 
 # Subcommands defined in modules of their own: each has `add_parser(sub,
 # common_options, parser_class)` (registers its parser, `set_defaults(run=...)`)
@@ -55,28 +59,49 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_INVALID)
 
 
+def examples(*commands: str) -> dict:
+    """The keyword arguments of `add_parser` that end a subcommand's --help with
+    `commands` as examples (every subcommand has two or three)."""
+    return {"epilog": "examples:\n" + "\n".join("  " + c for c in commands),
+            "formatter_class": argparse.RawDescriptionHelpFormatter}
+
+
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="specc", description="GR(1) specification compiler for robot controllers")
     p.add_argument("--version", action="version", version=f"specc {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    c = sub.add_parser("check", help="decide whether a controller exists (realizability)")
+    c = sub.add_parser("check", help="decide whether a controller exists (realizability)",
+                       **examples("specc check examples/hsr_delivery.gr1",
+                                  "specc check examples/arbiter.gr1 -D N=5 --json",
+                                  "specc check delivery.structuredslugs --init robotics"))
     _common_options(c)
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--no-deadlock-check", dest="deadlock_check", action="store_false",
                    help="skip the second fixpoint that asks whether the system wins only by "
                    "leaving the environment without a legal move")
-    s = sub.add_parser("synth", help="build, verify and emit a controller (python, c, json, dot)")
+    from specc.codegen import AUTO_LIMIT, AUTO_TRANSITIONS
+    s = sub.add_parser("synth", help="build, verify and emit a controller ("
+                       + ", ".join(EMITS) + ")",
+                       **examples("specc synth examples/hsr_delivery.gr1 --emit c -o build/hsr",
+                                  "specc synth examples/arbiter.gr1 -D N=5 --emit python "
+                                  "-o arbiter5.py",
+                                  "specc synth examples/grid_robot.gr1 --emit svg -o grid.svg"))
     _common_options(s)
-    s.add_argument("--emit", required=True, choices=EMITS, metavar="KIND",
-                   help="what to write: " + ", ".join(EMITS))
+    s.add_argument("--emit", required=True, choices=tuple(EMITS), metavar="KIND",
+                   help="what to write: " + "; ".join(f"{k} ({v})" for k, v in EMITS.items()))
     s.add_argument("-o", dest="out", default=None, metavar="OUT",
                    help="output file (default: standard output); for c the base path of "
                    "OUT.h and OUT.c (default: the spec's name in the current directory)")
     s.add_argument("--form", default="auto", choices=["explicit", "symbolic", "auto"],
                    help="python/c: tables per state (explicit), a branching program from "
-                   "the BDDs (symbolic), or explicit up to %d reachable states (auto, the "
-                   "default)" % AUTO_STATES)
+                   f"the BDDs (symbolic), or explicit up to {AUTO_LIMIT:,} states and "
+                   f"{AUTO_TRANSITIONS:,} transitions, counted before anything is built "
+                   "(auto, the default)")
+    s.add_argument("--picture", default="auto", choices=PICTURES,
+                   help="dot/svg/png: every state and move (full), boxes of states with "
+                   "the same outputs (summary), or full while it stays readable (auto, "
+                   "the default)")
     s.add_argument("--seed", type=int, default=0, metavar="N",
                    help="the seed of the strategy's choices (default 0)")
     s.add_argument("--no-minimize", dest="minimize", action="store_false",
@@ -84,7 +109,11 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--prefix", default="ctrl", metavar="NAME",
                    help="c: the prefix of the C API (default ctrl: ctrl_reset, ctrl_step, ...)")
     v = sub.add_parser("convert", help="write a spec in another format (gr1, slugsin, "
-                       "structuredslugs)")
+                       "structuredslugs)",
+                       **examples("specc convert delivery.structuredslugs --to gr1 "
+                                  "-o delivery.gr1",
+                                  "specc convert examples/arbiter.gr1 --to slugsin -D N=5 "
+                                  "| slugs /dev/stdin"))
     v.add_argument("file", metavar="FILE", help="a spec, or - for standard input")
     v.add_argument("--from", dest="fmt", choices=FORMATS, default=None, metavar="FORMAT",
                    help="input format: " + ", ".join(FORMATS) + " (default: by extension)")
@@ -220,55 +249,88 @@ def _check(args) -> int:
 def _synth(args) -> int:
     """`specc synth`: solve, extract, verify, (enumerate, minimise,) emit."""
     from specc import codegen
+    from specc.cli_progress import Progress
     from specc.synth import minimize as _minimize
-    from specc.synth import verify
-    from specc.synth.strategy import explicit
+    from specc.synth.strategy import MachineTooLarge, amount, explicit, explicit_size
+    from specc.synth.verify_explicit import verify_machine
 
+    _check_output(args)  # before any work: a path that cannot be written, no `dot`
     p = _load(args)
     sem, game, timings = p.init, p.game, p.timings
     say = lambda *a: print(*a, file=sys.stderr)  # noqa: E731 - the summary goes to stderr
-    sol = p.solve(early_stop=False, keep_iterates=True)
-    say(f"spec      {p.name}" + ("" if p.fmt == "gr1" else f" ({p.fmt})"))
-    say(f"init      {sem}: {sem.text}")
-    if not sol.realizable:
-        say("verdict   UNREALIZABLE: no controller exists; nothing was written")
-        if sol.witness:
-            shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
-            say(f"witness   no winning initial output for the initial inputs {shown}")
-        return EXIT_UNREALIZABLE
-    strategy = p.extract(seed=args.seed)
-    result = p.verify()  # raises VerificationError (exit 3) on failure
-    say(f"strategy  seed {args.seed}; verified: {result.summary()}")
-    emit = args.emit
-    table = emit in ("json", "dot", "svg", "png")
-    form = "explicit" if table else codegen.choose_form(strategy, args.form, limit=AUTO_STATES)
-    machine = None
-    if form == "explicit":
-        t = time.perf_counter()
-        machine = explicit(strategy)
-        timings["explicit"] = time.perf_counter() - t
-        dead = len(machine.dead_ends)
-        say(f"machine   {machine.size.states} states, {machine.size.transitions} "
-            f"transitions" + (f" ({dead} dead ends: the environment has no legal move)"
-                              if dead else ""))
-        if args.minimize:
+    with Progress() as progress:
+        with progress.phase("fixpoint"):
+            sol = p.solve(early_stop=False, keep_iterates=True)
+        say(f"spec      {p.name}" + ("" if p.fmt == "gr1" else f" ({p.fmt})"))
+        say(f"init      {sem}: {sem.text}")
+        if not sol.realizable:
+            say("verdict   UNREALIZABLE: no controller exists; nothing was written")
+            if sol.witness:
+                shown = ", ".join(f"{k}={_val(v)}" for k, v in sol.witness.items())
+                say(f"witness   no winning initial output for the initial inputs {shown}")
+            return EXIT_UNREALIZABLE
+        with progress.phase("extract"):
+            strategy = p.extract(seed=args.seed)
+        with progress.phase("verify"):
+            result = p.verify()  # raises VerificationError (exit 3) on failure
+        say(f"strategy  seed {args.seed}; verified: {result.summary()}")
+        emit = args.emit
+        table = emit in TABLES
+        why = ""
+        if table:
+            form = "explicit"
+        else:
             t = time.perf_counter()
-            machine = _minimize.minimize(machine, hide_monitors=True)
-            timings["minimize"] = time.perf_counter() - t
-            after = machine.size
-            say(f"minimised {after.states} states, {after.transitions} transitions")
+            with progress.phase("choose form"):  # counts the machine on the BDDs
+                form = codegen.choose_form(strategy, args.form, target=emit)
+            if args.form == "auto":
+                timings["choose form"] = time.perf_counter() - t
+            if args.form == "auto" and form == "symbolic":
+                size = explicit_size(strategy)  # counted by choose_form: no work
+                if size.states > codegen.AUTO_LIMIT or size.transitions > codegen.AUTO_TRANSITIONS:
+                    why = (f"; auto: the explicit machine would have {amount(size.states)} states "
+                           f"and {amount(size.transitions)} transitions")
+                else:
+                    why = "; auto: the explicit C form packs the inputs into 64 bits"
+        machine = None
+        if form == "explicit":
+            t = time.perf_counter()
+            try:
+                with progress.phase("explicit") as report:
+                    machine = explicit(strategy, progress=report)
+            except MachineTooLarge as e:
+                if not table:
+                    raise
+                raise MachineTooLarge(e.size, e.limit, hint=(
+                    f"--emit {emit} writes every state; --emit python or c with --form "
+                    "symbolic writes a controller of any size")) from None
+            timings["explicit"] = time.perf_counter() - t
+            dead = len(machine.dead_ends)
+            say(f"machine   {machine.size.states} states, {machine.size.transitions} "
+                f"transitions" + (f" ({dead} dead ends: the environment has no legal move)"
+                                  if dead else ""))
+            if args.minimize:
+                t = time.perf_counter()
+                with progress.phase("minimize"):
+                    machine = _minimize.minimize(machine, hide_monitors=True)
+                timings["minimize"] = time.perf_counter() - t
+                after = machine.size
+                say(f"minimised {after.states} states, {after.transitions} transitions")
+            t = time.perf_counter()
+            # the machine that is emitted, under its reading; VerificationError: exit 3
+            with progress.phase("verify machine") as report:
+                checked = verify_machine(game, machine, progress=report).raise_for_failure()
+            timings["verify machine"] = time.perf_counter() - t
+            say(f"verified  {checked.summary()}")
         t = time.perf_counter()
-        checked = verify.check(machine, game=game)  # the machine that is emitted, under its reading
-        timings["verify machine"] = time.perf_counter() - t
-        say(f"verified  {checked.summary()}")
-    t = time.perf_counter()
-    files = _emit(args, emit, strategy, game, machine, form, codegen)
-    timings["emit"] = time.perf_counter() - t
+        with progress.phase("emit"):
+            files = _emit(args, emit, strategy, game, machine, form, codegen, say)
+        timings["emit"] = time.perf_counter() - t
     if emit in ("python", "c"):
         say(f"form      {form}" + ("" if form == "explicit" else
                                    f" (a branching program; {files[1].stats['bdd_nodes']} "
-                                   f"BDD nodes for {files[1].stats['reachable_states']} "
-                                   f"reachable states)"))
+                                   f"BDD nodes for {amount(files[1].stats['reachable_states'])}"
+                                   f" reachable states{why})"))
     written = _write(files[0])
     if written:
         say("wrote     " + ", ".join(written))
@@ -278,14 +340,47 @@ def _synth(args) -> int:
     return EXIT_REALIZABLE
 
 
-def _emit(args, emit, strategy, game, machine, form, codegen):
+def _c_base(args) -> str:
+    """The path of `--emit c`'s files without their suffix."""
+    stem = os.path.splitext(os.path.basename(args.file))[0] if args.file != "-" else ""
+    base = args.out or _c_identifier(stem) or "controller"
+    return base[:-2] if base.endswith((".c", ".h")) else base
+
+
+def _check_output(args) -> None:
+    """Refuse, before any work, what `synth` could not write (exit 2): `-o -` for C
+    (two files), a path whose folder does not exist or is not writable, or a
+    directory; svg/png without the Graphviz `dot` program."""
+    if args.emit == "c":
+        if args.out == "-":
+            raise SpeccUsageError("--emit c writes two files, OUT.h and OUT.c, and cannot write "
+                                  "them to standard output: give -o a base path "
+                                  "(e.g. -o build/ctrl)")
+        base = _c_base(args)
+        if not os.path.basename(base):
+            raise SpeccUsageError(f"-o {args.out}: --emit c needs a base path with a file name "
+                                  f"(e.g. -o {os.path.join(base, 'ctrl')} for ctrl.h and ctrl.c)")
+        paths = [base + ".h", base + ".c"]
+    else:
+        paths = [] if args.out in (None, "-") else [args.out]
+    for path in paths:
+        folder = os.path.dirname(path) or "."
+        if not os.path.isdir(folder):
+            raise SpeccUsageError(f"cannot write {path}: there is no directory {folder}")
+        if os.path.isdir(path):
+            raise SpeccUsageError(f"cannot write {path}: it is a directory")
+        if not os.access(path if os.path.exists(path) else folder, os.W_OK):
+            raise SpeccUsageError(f"cannot write {path}: permission denied")
+    if args.emit in ("svg", "png"):
+        from specc.codegen import dot
+        dot.require_dot(args.emit)
+
+
+def _emit(args, emit, strategy, game, machine, form, codegen, say):
     """[(path or None for stdout, text or bytes)], and the `Generated` for python/c."""
     if emit in ("python", "c"):
-        stem = os.path.splitext(os.path.basename(args.file))[0] if args.file != "-" else ""
         if emit == "c":
-            base = args.out or _c_identifier(stem) or "controller"
-            if base.endswith((".c", ".h")):
-                base = base[:-2]
+            base = _c_base(args)
             g = codegen.generate(strategy, "c", form=form, machine=machine, prefix=args.prefix,
                                  base=os.path.basename(base))
             return [(base + ".h", g.files[".h"]), (base + ".c", g.files[".c"])], g
@@ -295,7 +390,19 @@ def _emit(args, emit, strategy, game, machine, form, codegen):
         from specc.codegen.slugs_json import to_slugs_json
         return [(_out(args), to_slugs_json(machine, game))], None
     from specc.codegen import dot
-    source = dot.to_dot(machine, game)
+    summary = args.picture == "summary" or (args.picture == "auto" and not dot.readable(machine))
+    if summary and args.picture == "auto":
+        edges = sum(len(ts) for ts in machine.transitions)
+        say(f"picture   a summary: {len(machine.states)} states and {edges} edges are too many "
+            f"for a readable picture (at most {dot.PICTURE_STATES} states and "
+            f"{dot.PICTURE_EDGES} edges); --picture full draws them all")
+    try:
+        source = dot.to_dot(machine, game, summary=summary)
+    except ValueError as e:  # no grouping into few enough boxes
+        if args.picture == "summary":
+            raise SpeccUsageError(f"cannot summarise the machine: {e}") from None
+        say("picture   the full machine: no variable groups it into few enough boxes")
+        source = dot.to_dot(machine, game, summary=False)
     if emit == "dot":
         return [(_out(args), source)], None
     return [(_out(args), dot.render(source, emit))], None
@@ -372,6 +479,31 @@ def _val(v) -> str:
     return str(v).lower() if isinstance(v, bool) else str(v)
 
 
+# The machine's memory, or a limit on this process (`ulimit -v`), is the user's
+# environment: exit 2, not "a bug in specc".  docs/cli.md, "Limits".
+OUT_OF_MEMORY = ("out of memory: the spec needs more memory than this process may use (a "
+                 "limit such as `ulimit -v`, or the machine's); try smaller constants (-D) "
+                 "or allow more memory")
+
+
+def _cudd_out_of_memory(e: BaseException) -> bool:
+    """dd.cudd's answer when CUDD could not allocate a node: a ValueError for the NULL
+    result (CUDD itself has printed "unable to allocate" on stderr)."""
+    return isinstance(e, ValueError) and "`DdNode *node` is `NULL` pointer" in str(e)
+
+
+def _report(e: SpeccError, want_json: bool) -> int:
+    """A user's error on stderr (and as JSON on stdout under --json): exit 2."""
+    print(e.render(), file=sys.stderr)
+    if want_json:
+        loc = e.loc
+        print(json.dumps({"error": {"kind": e.kind, "message": e.message,
+                                    "file": loc.file if loc else None,
+                                    "line": loc.line if loc else None,
+                                    "column": loc.column if loc else None}}))
+    return EXIT_INVALID
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
@@ -387,14 +519,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return args.run(args)
         raise SpeccUsageError(f"unknown command {args.command}")  # pragma: no cover
     except SpeccError as e:
-        print(e.render(), file=sys.stderr)
-        if want_json:
-            loc = e.loc
-            print(json.dumps({"error": {"kind": e.kind, "message": e.message,
-                                        "file": loc.file if loc else None,
-                                        "line": loc.line if loc else None,
-                                        "column": loc.column if loc else None}}))
-        return EXIT_INVALID
+        return _report(e, want_json)
+    except MemoryError:
+        return _report(SpeccError(OUT_OF_MEMORY), want_json)
     except RecursionError:
         print("specc: error: the spec is nested too deeply to process", file=sys.stderr)
         return EXIT_INVALID
@@ -411,6 +538,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("specc: interrupted", file=sys.stderr)
         return 130
     except Exception as e:  # a bug: say so plainly, no traceback for the user
+        if _cudd_out_of_memory(e):
+            return _report(SpeccError(OUT_OF_MEMORY), want_json)
         print(f"specc: internal error ({type(e).__name__}: {e}); this is a bug in specc "
               f"{__version__}, please report it with the spec that caused it", file=sys.stderr)
         return EXIT_INTERNAL

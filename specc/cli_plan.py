@@ -38,8 +38,12 @@ SWEEP_MASSES = (0, 20, 50, 100, 200, 300, 400, 580, 800, 1000, 1500)
 
 
 def add_parser(sub, common_options, parser_class) -> None:
+    from specc.cli import examples
     p = sub.add_parser("plan", help="plan an SEA robot's motion by sequential linear "
-                       "programming (Draco jump, P170 arm swing; thesis chapter 2)")
+                       "programming (Draco jump, P170 arm swing; thesis chapter 2)",
+                       **examples("specc plan draco",
+                                  "specc plan p170 --rigid --plot figures",
+                                  "specc plan draco --zero-input-test --json"))
     p._parser_class = parser_class
     p.add_argument("robot", choices=sorted(ROBOTS), metavar="ROBOT",
                    help="the robot and its task: " + ", ".join(sorted(ROBOTS)))

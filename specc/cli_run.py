@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import random
 import sys
-from typing import Mapping
+import time
+from typing import IO, Mapping, cast
 
 from specc.lang import SpeccUsageError
 from specc.synth import DEFAULT_INIT, InitSemantics  # loaded by specc.cli already
@@ -33,10 +35,17 @@ PLANTS = ("hsr-sim", "sea-hop", "random")
 def add_parser(sub, common_options, parser_class) -> None:
     from specc.runtime import POLICIES
 
+    from specc.cli import examples
     from specc.controllers import CONTROLLER_FORMS
 
     r = sub.add_parser("run", help="run a synthesized controller against a plant (simulated "
-                       "HSR work cell, SEA hop, random environment)")
+                       "HSR work cell, SEA hop, random environment)",
+                       **examples("specc run examples/hsr_delivery.gr1 --plant hsr-sim "
+                                  "--breaks 40%:180 --plot shift.png",
+                                  "specc run examples/hsr_delivery.gr1 --plant hsr-sim "
+                                  "--trace shift.jsonl --json",
+                                  "specc run examples/arbiter.gr1 --plant random --steps 1000 "
+                                  "--controller-form c"))
     common_options(r)
     r._parser_class = parser_class
     r.add_argument("--plant", required=True, choices=PLANTS,
@@ -68,7 +77,11 @@ def add_parser(sub, common_options, parser_class) -> None:
     r.set_defaults(run=run_command)
 
     p = sub.add_parser("replay", help="re-run a trace through a controller; report the first "
-                       "divergence")
+                       "divergence",
+                       **examples("specc replay shift.jsonl",
+                                  "specc replay shift.jsonl --controller-form c",
+                                  "specc replay old.jsonl --spec examples/hsr_delivery.gr1 "
+                                  "--json"))
     p._parser_class = parser_class
     p.add_argument("trace", metavar="TRACE", help="a trace written by specc run --trace")
     p.add_argument("--spec", default=None, help="the spec (default: the one named in the trace)")
@@ -175,10 +188,13 @@ def run_command(args) -> int:
     from specc.compiler import parse_defines
     from specc.runtime import Executor, TraceWriter
 
+    t_start = time.perf_counter()
     init = InitSemantics.parse(args.init)  # --init, parsed here once
     defines = parse_defines(args.defines)
-    if args.minutes is not None and args.minutes <= 0:
-        raise SpeccUsageError("--minutes must be positive")
+    # `nan <= 0` is false and `inf` never ends: only a positive finite number is plant time
+    if args.minutes is not None and not (math.isfinite(args.minutes) and args.minutes > 0):
+        raise SpeccUsageError(f"--minutes must be a positive number of minutes, e.g. 30 (got "
+                              f"{args.minutes:g})")
     if args.steps is not None and args.steps <= 0:
         raise SpeccUsageError("--steps must be positive")
     if not 0.0 <= args.obstacle_rate <= 1.0:
@@ -196,6 +212,7 @@ def run_command(args) -> int:
         plant, plant_options = _make_plant(args, bundle)
     controller = bundle.controller(args.controller_form)
     monitor = bundle.monitor()
+    synth_s = time.perf_counter() - t_start  # synthesis, code generation and the plant's setup
     minutes = args.minutes if args.minutes is not None else (
         30.0 if args.plant == "hsr-sim" and args.steps is None else None)
     until = minutes * 60.0 if minutes is not None else None
@@ -208,11 +225,8 @@ def run_command(args) -> int:
     try:
         trace = None
         if args.trace:
-            try:
-                out = open(args.trace, "w", encoding="utf-8")
-            except OSError as e:
-                raise SpeccUsageError(f"cannot write {args.trace}: {e.strerror or e}") from None
-            trace = TraceWriter(out, header)
+            out = _TraceFile(args.trace)
+            trace = TraceWriter(cast(IO[str], out), header)
         progress = _Progress(until, steps) if sys.stderr.isatty() and not args.json else None
         ex = Executor(controller, plant, monitor=monitor, policy=args.policy, trace=trace,
                       on_step=progress.update if progress else None)
@@ -224,10 +238,14 @@ def run_command(args) -> int:
         if out is not None:
             out.close()
     if args.plot:
-        _plot(args, result)
+        _plot(args, result, f"{bundle.file}: plant {args.plant}, seed {args.seed}, policy "
+              f"{args.policy}, controller {args.controller_form}")
     summary = {"spec": bundle.file, "plant": args.plant, "controller": args.controller_form,
                "policy": args.policy, "seed": args.seed, **result.summary(),
-               "wall_s": round(result.wall_s, 3)}
+               "synth_s": round(synth_s, 3), "wall_s": round(result.wall_s, 3),
+               "total_s": round(time.perf_counter() - t_start, 3),
+               "trace": args.trace, "trace_records": len(result.records) if args.trace else None,
+               "plot": args.plot}
     if args.json:
         print(json.dumps(summary, sort_keys=True, default=str))
     else:
@@ -235,12 +253,46 @@ def run_command(args) -> int:
     return 1 if result.guarantee_violations or result.status == "stopped" else 0
 
 
-def _plot(args, result) -> None:
+class _TraceFile:
+    """The file `--trace` names, for `TraceWriter`: an OSError while opening, writing,
+    flushing or closing it (a full disk, `/dev/full`) is the user's environment, not a
+    bug: a `SpeccUsageError` naming the file and the system's reason."""
+
+    def __init__(self, path: str):
+        self.path = path
+        try:
+            self._f = open(path, "w", encoding="utf-8")
+        except OSError as e:
+            raise self._error(e) from None
+
+    def _error(self, e: OSError) -> SpeccUsageError:
+        return SpeccUsageError(f"cannot write {self.path}: {e.strerror or e}")
+
+    def write(self, text: str) -> int:
+        try:
+            return self._f.write(text)
+        except OSError as e:
+            raise self._error(e) from None
+
+    def flush(self) -> None:
+        try:
+            self._f.flush()
+        except OSError as e:
+            raise self._error(e) from None
+
+    def close(self) -> None:
+        try:
+            self._f.close()  # flushes what is left; the file is closed even if that fails
+        except OSError as e:
+            raise self._error(e) from None
+
+
+def _plot(args, result, title: str) -> None:
     if args.plant != "hsr-sim":
         raise SpeccUsageError("--plot draws the HSR work cell: use it with --plant hsr-sim")
     from specc.runtime.plot import plot_hsr
     try:
-        plot_hsr(result.records, args.plot)
+        plot_hsr(result.records, args.plot, title=title)
     except OSError as e:
         raise SpeccUsageError(f"cannot write {args.plot}: {e.strerror or e}") from None
 
@@ -266,7 +318,12 @@ def _print_summary(s: dict, args) -> None:
         if len(ev) > 20:
             print(f"    ... and {len(ev) - 20} more (see --json or the trace)")
     print(f"status      {s['status']}" + (f": {s['reason']}" if s.get("reason") else ""))
-    print(f"wall time   {s['wall_s']:.2f} s")
+    print(f"time        synthesis {s['synth_s']:.2f} s, run {s['wall_s']:.2f} s, total "
+          f"{s['total_s']:.2f} s")
+    if s.get("trace"):
+        print(f"wrote       {s['trace']} (trace, {s['trace_records']} records)")
+    if s.get("plot"):
+        print(f"wrote       {s['plot']} (plot)")
 
 
 class _Progress:
@@ -292,33 +349,48 @@ class _Progress:
 
 # ---- specc replay ---------------------------------------------------------------------
 def replay_command(args) -> int:
-    from specc.runtime import read_trace
+    from specc.controllers import CONTROLLER_FORMS
+    from specc.runtime import TraceError, read_trace
 
     try:
-        with open(args.trace, encoding="utf-8") as f:
-            header, records = read_trace(f, args.trace)
+        with open(args.trace, "rb") as f:  # read_trace decodes each line, naming a bad one
+            trace = read_trace(f, args.trace)
     except OSError as e:
         raise SpeccUsageError(f"cannot read {args.trace}: {e.strerror or e}") from None
+    if trace.cut_off:
+        raise TraceError(trace.cut_off + " (a run that ends writes one); nothing to replay "
+                         "against")
+    if not trace.records:
+        raise TraceError(f"{args.trace}: the trace has no records: nothing to replay")
+    header = trace.header
     spec = args.spec or header.get("spec")
     if not spec:
         raise SpeccUsageError(f"{args.trace}: the trace names no spec; pass --spec")
     if not os.path.exists(spec):
         raise SpeccUsageError(f"{args.trace}: its spec {spec} does not exist here; pass --spec")
     form = args.controller_form or header.get("controller", "python")
+    if form not in CONTROLLER_FORMS:
+        raise TraceError(f"{args.trace}:1: the trace was made by a controller form specc does "
+                         f"not know ({form!r}); pass --controller-form "
+                         + "|".join(CONTROLLER_FORMS))
     # the runtime keeps the reading as its name in the trace header: parsed here
     init = InitSemantics.parse(header.get("init", DEFAULT_INIT))
     bundle, text = _bundle(args, spec, dict(header.get("defines") or {}), init,
                            header.get("strategy_seed", 0))
     digest = hashlib.sha256(text.encode()).hexdigest()
     changed = header.get("sha256") not in (None, digest)
-    result = replay(bundle.controller(form), records)
+    _check_names(trace, bundle.schema, spec)
+    result = replay(bundle.controller(form), trace.records)
     result.update({"trace": args.trace, "spec": spec, "controller": form,
-                   "spec_changed": changed})
+                   "spec_changed": changed, "format": trace.version})
     if args.json:
         print(json.dumps(result, sort_keys=True, default=str))
     else:
         if changed:
             print(f"note: {spec} changed since the trace was recorded (SHA-256 differs)")
+        if trace.version < 2:
+            print(f"note: {args.trace} is a trace of format 1, which has no end record: "
+                  "whether the run was cut off short cannot be told")
         if result["divergence"] is None:
             print(f"replay      {result['steps']} records: the {form} controller reproduces "
                   "every step")
@@ -327,6 +399,31 @@ def replay_command(args) -> int:
             print(f"replay      diverges at step {d['step']} (record {d['record']}, "
                   f"action {d['action']}): {d['what']}")
     return 0 if result["divergence"] is None else 1
+
+
+def _check_names(trace, schema: Mapping, spec: str) -> None:
+    """Every record's inputs and outputs are the spec's, with values of their types
+    (`contract.check_inputs` without the domains): `TraceError` at the record, the
+    same for every controller form.  A value outside its domain is left to the
+    controller, whose refusal is a divergence."""
+    from specc.runtime import TraceError
+    from specc.synth.contract import InputError, check_inputs
+
+    ins = [e["name"] for e in schema["inputs"]]
+    outs = {e["name"] for e in schema["outputs"]}
+    for i, rec in enumerate(trace.records):
+        try:
+            check_inputs(schema["inputs"], rec["inputs"], domains=False)
+        except InputError as e:
+            hint = "" if set(rec["inputs"]) == set(ins) else \
+                f" (the inputs of {spec} are {', '.join(ins) or 'none'}: a trace of another spec?)"
+            raise TraceError(f"{trace.where(i)}: {e.message}{hint}") from None
+        got = rec.get("outputs")
+        if got is not None and set(got) != outs:
+            missing, extra = sorted(outs - set(got)), sorted(set(got) - outs)
+            raise TraceError(f"{trace.where(i)}: the recorded outputs are not those of {spec}"
+                             + (f"; missing: {', '.join(missing)}" if missing else "")
+                             + (f"; unknown: {', '.join(extra)}" if extra else ""))
 
 
 def replay(controller, records: list[dict]) -> dict:

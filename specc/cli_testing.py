@@ -7,9 +7,12 @@
 MODULE is a module name (importable from the current directory) or a path to a
 `.py` file; NAME a class or a factory called with no arguments for each trace,
 or an object with `reset` and `step` (reset at the start of each trace).  The
-checks are those of `specc.testing.check_controller` (docs/testing.md).  Exit
-status: 0 no counterexample, 1 a counterexample (printed, shrunk by
-hypothesis), 2 invalid input (the spec, the controller reference, options).
+checks are those of `specc.testing.check_controller` (docs/testing.md); a
+controller whose output names are not the spec's is refused before any trace
+(`specc.testing.check_interface`).  Exit status: 0 no counterexample, 1 a
+counterexample (printed, shrunk by hypothesis, or a shortest trace or lasso of
+`--explore`), 2 invalid input (the spec, the controller reference, its output
+names, options).
 """
 from __future__ import annotations
 
@@ -27,7 +30,13 @@ MODES = ("safe", "fair", "adversarial")
 
 
 def add_parser(sub, common_options, parser_class) -> None:
-    p = sub.add_parser("test", help="test a controller against the spec on hypothesis traces")
+    from specc.cli import examples
+    p = sub.add_parser("test", help="test a controller against the spec on hypothesis traces",
+                       **examples("specc test examples/arbiter.gr1 --controller my_ctl.py:Arbiter",
+                                  "specc test examples/hsr_delivery.gr1 --controller "
+                                  "hsrctl:Controller --mode safe --examples 1000",
+                                  "specc test examples/arbiter.gr1 --controller "
+                                  "my_ctl.py:Arbiter --explore 10000"))
     common_options(p)
     p.add_argument("--controller", required=True, metavar="MODULE:NAME",
                    help="the controller: a module (or .py file) and a class, factory or object")
@@ -40,7 +49,8 @@ def add_parser(sub, common_options, parser_class) -> None:
                    "(default)")
     p.add_argument("--explore", type=int, default=0, metavar="N",
                    help="after the traces, walk the closed loop breadth first: every legal "
-                   "input in every reachable state, at most N transitions (default 0: off)")
+                   "input in every reachable state, at most N transitions, then search it for "
+                   "fair cycles that miss a guarantee's goal (default 0: off)")
     p.add_argument("--seed", type=int, default=0, metavar="S",
                    help="hypothesis' seed (default 0): the same seed, the same traces")
     p._parser_class = parser_class
@@ -111,7 +121,8 @@ def run(args) -> int:
 
     from specc.compiler import parse_defines
     from specc.synth import pipeline
-    from specc.testing import CounterexampleError, SpecModel, check_controller, env_traces
+    from specc.testing import (CounterexampleError, SpecModel, check_controller, check_interface,
+                               env_traces)
 
     if args.examples < 1:
         raise SpeccUsageError(f"--examples must be at least 1, not {args.examples}")
@@ -127,6 +138,7 @@ def run(args) -> int:
     for w in p.game.warnings:
         print(w.render(p.text), file=sys.stderr)
     model = SpecModel(p.game)
+    check_interface(model, make())  # other output names: exit 2 before any trace runs
     print(f"spec        {p.name}")
     print(f"controller  {args.controller}")
     modes = MODES if args.mode == "all" else (args.mode,)
@@ -166,16 +178,15 @@ def run(args) -> int:
         try:
             ex = explore(model, make, max_transitions=args.explore)
         except CounterexampleError as e:
-            print("explore     COUNTEREXAMPLE (breadth first: a shortest trace)\n")
+            live = e.reason == "liveness"
+            print("explore     COUNTEREXAMPLE (" + (
+                "a fair cycle that misses a guarantee's goal: a shortest lasso" if live else
+                "breadth first: a shortest trace") + ")\n")
             print(e.render())
-            print("\nverdict     FAILED (exploration)")
+            print(f"\nverdict     FAILED (exploration: {'liveness' if live else 'safety'})")
             return 1
         print(f"explore     {ex.states} states, {ex.transitions} transitions ok "
-              f"({ex.dead_ends} into a dead end); "
-              + ("every reachable state expanded" if ex.complete else
-                 f"stopped at --explore {args.explore}")
-              + ("" if ex.exact else "; the controller's memory is not visible: states "
-                 "are told apart by the spec's variables only"))
+              f"({ex.dead_ends} into a dead end); {ex.summary()}")
         explored = f" and {ex.transitions} explored transitions"
     print(f"verdict     PASSED (no counterexample in {total} traces{explored})")
     print(f"time        {time.perf_counter() - t0:.2f} s")

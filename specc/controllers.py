@@ -15,10 +15,16 @@ Forms (every one has `reset`, `step`, `schema`; docs/codegen.md):
 interpreted  `InterpretedController` over the symbolic strategy (each step a BDD
              query): the reference semantics, and the only form that can
              `resume` from an arbitrary winning state (the runtime's `recover`)
-python       the generated Python module (explicit tables of the minimised
-             machine), loaded from its text without touching the disk
+python       the generated Python module, loaded from its text without touching
+             the disk
 c            the generated C controller compiled by gcc into a shared object in a
              private temporary folder, called through ctypes (`codegen.cbinding`)
+
+The generated forms are built in the form `specc synth --form auto` picks
+(`codegen.choose_form`, counted on the BDDs before anything is enumerated):
+the explicit tables of the minimised machine when it is small enough, else the
+symbolic branching program, so that a spec whose machine would have millions
+of transitions still runs.  `form(target)` says which.
 
 The strategy is checked by the independent verifier before any form is built
 (`synth.verify`); the minimised machine preserves every input/output sequence
@@ -75,18 +81,29 @@ class SpecBundle:
         return cls(text, name, fmt=fmt, **kw)
 
     # ---- the pieces, built on first use
+    def form(self, target: str = "python") -> str:
+        """The form ("explicit" or "symbolic") of the generated `target` ("python", "c")."""
+        from specc import codegen
+        return codegen.choose_form(self.strategy, "auto", target=target)
+
     @cached_property
     def machine(self) -> Machine:
-        """The minimised explicit Mealy machine (monitors hidden) the generated forms run."""
+        """The minimised explicit Mealy machine (monitors hidden) the explicit forms run
+        (`MachineTooLarge`, a usage error, if it would be too large to enumerate)."""
         from specc.synth.minimize import minimize
         from specc.synth.strategy import explicit
         return minimize(explicit(self.strategy), hide_monitors=True)
 
+    def _generate(self, target: str, **kw):
+        from specc import codegen
+        if self.form(target) == "explicit":
+            return codegen.generate(self.strategy, target, form="explicit", machine=self.machine,
+                                    **kw)
+        return codegen.generate(self.strategy, target, form="symbolic", **kw)
+
     @cached_property
     def python_source(self) -> str:
-        from specc import codegen
-        return codegen.generate(self.strategy, "python", form="explicit",
-                                machine=self.machine).files[".py"]
+        return self._generate("python").files[".py"]
 
     @cached_property
     def _python_namespace(self) -> dict:
@@ -96,10 +113,8 @@ class SpecBundle:
 
     @cached_property
     def _c_library(self) -> str:
-        from specc import codegen
         from specc.codegen.cbinding import compile_shared
-        gen = codegen.generate(self.strategy, "c", form="explicit", machine=self.machine,
-                               prefix="ctrl", base="controller")
+        gen = self._generate("c", prefix="ctrl", base="controller")
         self._tmp = tempfile.TemporaryDirectory(prefix="specc-c-")
         weakref.finalize(self, self._tmp.cleanup)
         return compile_shared(gen.files, self._tmp.name, base="controller")

@@ -134,11 +134,14 @@ def value_code(entry: Mapping, value) -> int:
     return int(value) - entry["lo"]
 
 
-def check_inputs(entries, inputs) -> dict:
+def check_inputs(entries, inputs, *, domains: bool = True) -> dict:
     """Validate `inputs` against schema entries; a dict in schema order.
 
     InputError for a missing/unknown name or a wrong type, AssumptionViolation
-    for a value outside the declared domain."""
+    for a value outside the declared domain (an integer outside its range, a name
+    its enumeration does not declare).  `domains=False` checks names and types
+    only (`specc replay` checks a trace so, and leaves a value outside its domain
+    to the controller to refuse)."""
     if not isinstance(inputs, Mapping):
         raise InputError(f"inputs must be a mapping from input names to values, "
                          f"not {type(inputs).__name__}")
@@ -163,7 +166,7 @@ def check_inputs(entries, inputs) -> dict:
                 v = operator.index(v)
             except TypeError:
                 raise InputError(f"input {name!r} must be an integer, not {v!r}") from None
-            if not e["lo"] <= v <= e["hi"]:
+            if domains and not e["lo"] <= v <= e["hi"]:
                 raise AssumptionViolation(f"input {name!r} = {v} is outside its range "
                                           f"{e['lo']}..{e['hi']}", dict(inputs))
             out[name] = v
@@ -171,7 +174,7 @@ def check_inputs(entries, inputs) -> dict:
             if not isinstance(v, str):
                 raise InputError(f"input {name!r} must be one of the names "
                                  f"{', '.join(e['values'])}, not {v!r}")
-            if v not in e["values"]:
+            if domains and v not in e["values"]:
                 raise AssumptionViolation(f"input {name!r} = {v!r} is not one of "
                                           f"{', '.join(e['values'])}", dict(inputs))
             out[name] = v

@@ -44,10 +44,13 @@ if TYPE_CHECKING:  # networkx is imported by `to_networkx` only: `specc check` n
     import networkx as nx
 
 __all__ = ["Machine", "State", "Transition", "Size", "Sizes", "Value", "Valuation", "as_machine",
-           "breadth_first"]
+           "breadth_first", "Progress"]
 
 Value = bool | int | str  # a spec value: a Boolean, an integer or an enumeration name
 Valuation = Mapping[str, Value]  # variable name -> value
+# what the builders and checkers of machines report while they run, for a progress
+# line: progress(unit, done, total or None), e.g. ("transitions", 12000, 57000)
+Progress = Callable[[str, int, int | None], None]
 
 
 @dataclass(frozen=True)

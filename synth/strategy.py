@@ -23,6 +23,12 @@ an assumption).  The memory is the index of the goal pursued.
 outputs, next memory), made deterministic by fixing next-output bits one at a
 time (the preferred value of each bit comes from `seed`); `explicit` enumerates
 its reachable part into a `Machine` (`machine.py`) with spec-level labels.
+
+The explicit machine grows as states x input valuations: a spec with a dozen
+free input bits has thousands of states and millions of transitions although
+its BDDs are tiny.  `explicit_size` counts both on the BDDs without enumerating
+anything, and `explicit` refuses (`MachineTooLarge`, a usage error) to build a
+machine of more than `EXPLICIT_LIMIT` transitions before it starts.
 """
 from __future__ import annotations
 
@@ -31,14 +37,19 @@ from dataclasses import dataclass, field
 
 from specc.compiler import Game, Variable
 from specc.compiler.bdd import Node
+from specc.lang.errors import SpeccUsageError
 
 from .gr1 import Solution, solve
 from .initial import DEFAULT_INIT, InitSemantics
-from .machine import Machine, State, Transition
+from .machine import Machine, Progress, Size, State, Transition
 
-__all__ = ["SymbolicStrategy", "extract", "explicit", "reachable", "MEMORY"]
+__all__ = ["SymbolicStrategy", "extract", "explicit", "explicit_size", "reachable", "MEMORY",
+           "EXPLICIT_LIMIT", "MachineTooLarge", "amount"]
 
 MEMORY = "__goal"
+# the most transitions `explicit` enumerates: about 0.5 GB and half a minute of
+# enumeration, minimisation and verification on a laptop (a Python object per move)
+EXPLICIT_LIMIT = 1_000_000
 
 
 @dataclass
@@ -78,6 +89,59 @@ def reachable(strategy: SymbolicStrategy):
         frontier = img & ~reach
         reach |= img
     return reach
+
+
+def amount(n: int) -> str:
+    """A count for people: 33,554,432; beyond 10^15 as a power of ten."""
+    if n >= 2 ** 1024:
+        return "more than 10^308"
+    if n >= 10 ** 15:
+        return f"about 10^{len(str(n)) - 1}"
+    return f"{n:,}"
+
+
+class MachineTooLarge(SpeccUsageError):
+    """The explicit machine of a strategy would be larger than the caller affords.
+
+    `size` is the machine it would be (`explicit_size`), `limit` the transitions
+    allowed.  The message says how large and what to do instead."""
+
+    def __init__(self, size: Size, limit: int, hint: str | None = None):
+        self.size, self.limit = size, limit
+        if hint is None:
+            hint = ("use the symbolic form (--form symbolic), which does not enumerate "
+                    "the states")
+        super().__init__(f"the explicit machine would have {amount(size.states)} states and "
+                         f"{amount(size.transitions)} transitions, more than the "
+                         f"{amount(limit)} transitions specc enumerates; {hint}")
+
+
+def explicit_size(strategy: SymbolicStrategy, reach: Node | None = None) -> Size:
+    """The size `explicit(strategy)` has, counted on the BDDs (nothing is enumerated).
+
+    States: the reachable (x, y, memory); transitions: the reachable (state, next
+    state) pairs of the relation, one per state and legal next input with an
+    answer.  Exact: these are the sets `explicit` enumerates.  A count beyond
+    what CUDD's double holds is `2^1024` (more than any limit).  Kept in
+    `strategy.stats["explicit_size"]`: choosing a form and building it count once."""
+    known = strategy.stats.get("explicit_size")
+    if known is not None:
+        return known
+    g = strategy.game
+    b = g.bdd
+    if reach is None:
+        reach = reachable(strategy)
+    cur = g.x + g.y + strategy.mem_bits
+    nxt = g.xp + g.yp + strategy.mem_next_bits
+
+    def count(u, bits) -> int:
+        try:
+            return b.count(u, bits)
+        except OverflowError:
+            return 2 ** 1024
+    size = strategy.stats["explicit_size"] = Size(count(reach, cur),
+                                                  count(reach & strategy.relation, cur + nxt))
+    return size
 
 
 def _mem_value(game: Game, mem: Variable, j: int, primed: bool):
@@ -187,8 +251,14 @@ def _initial_states(game: Game, solution: Solution, mem: Variable, seed: int):
     return _determinize(game, cand, chosen, chosen, seed) & start
 
 
-def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> Machine:
+def explicit(strategy: SymbolicStrategy, *, limit: int | None = None,
+             budget: int | None = EXPLICIT_LIMIT, progress: Progress | None = None) -> Machine:
     """Enumerate the reachable Mealy machine (the explicit form of `machine.py`).
+
+    `budget`: the most transitions to enumerate (None: no limit); a larger
+    machine raises `MachineTooLarge` before anything is enumerated.  `limit`
+    (states) raises OverflowError once more states have been found.  `progress`
+    is told ("states", states expanded, reachable states) every few hundred states.
 
     States are numbered 0, 1, ... in breadth-first order from the initial states
     (sorted by their values, so numbering is deterministic); each holds every
@@ -200,6 +270,12 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> Machine
     """
     game = strategy.game
     b = game.bdd
+    total = None
+    if budget is not None or progress is not None:
+        size = explicit_size(strategy)
+        if budget is not None and size.transitions > budget:
+            raise MachineTooLarge(size, budget)
+        total = size.states
     mem = strategy.memory
     cur_bits = game.x + game.y + mem.bits
     nxt_bits = game.xp + game.yp + mem.next_bits
@@ -236,6 +312,8 @@ def explicit(strategy: SymbolicStrategy, *, limit: int | None = None) -> Machine
     while head < len(queue):
         nid, bits = queue[head]
         head += 1
+        if progress is not None and head % 256 == 0:
+            progress("states", head, total)
         if limit is not None and len(ids) > limit:
             raise OverflowError(f"the strategy has more than {limit} reachable states")
         succ = strategy.successors(bits)

@@ -9,7 +9,6 @@ No code is shared with the fixpoint or with strategy extraction.
 """
 from __future__ import annotations
 
-import itertools
 import time
 from collections import deque
 
@@ -18,7 +17,7 @@ import networkx as nx
 from specc.compiler import Game
 
 from .initial import InitSemantics
-from .machine import Machine, State, Transition
+from .machine import Machine, Progress, State, Transition
 from .verify_results import (CHECKS, MEMORY, NODE, CheckResult, Counterexample, Verification,
                              _cube, _holds, _initial_coverage, _names, _pick)
 
@@ -37,7 +36,8 @@ def _reading(machine: Machine, init: InitSemantics | str | None) -> InitSemantic
 
 
 def verify_machine(game: Game, machine: Machine, *,
-                   init: InitSemantics | str | None = None) -> Verification:
+                   init: InitSemantics | str | None = None,
+                   progress: Progress | None = None) -> Verification:
     """Check an explicit Mealy machine (a `Machine` of `strategy.explicit` or `minimize`).
 
     Each state holds every variable's value and whether it is initial; a move
@@ -46,14 +46,15 @@ def verify_machine(game: Game, machine: Machine, *,
     memory, done on the machine: each step is evaluated on the spec's BDDs,
     fairness by strongly connected components, under `init` (default: the
     machine's own reading).  A minimised machine is first unfolded by
-    `expand_minimized`."""
+    `expand_minimized`.  `progress` is told ("states unfolded", n, None) while
+    unfolding, then ("transitions", checked, all) every few thousand moves."""
     t0 = time.perf_counter()
     sem = _reading(machine, init)
     b = game.bdd
     checks: dict[str, CheckResult] = {}
     variables = list(game.variables)
     if machine.minimized:
-        machine = expand_minimized(game, machine)
+        machine = expand_minimized(game, machine, progress=progress)
     nodes = range(len(machine.states))
 
     def state(n) -> dict:
@@ -112,13 +113,21 @@ def verify_machine(game: Game, machine: Machine, *,
     ckey = {n: [tuple([a[m] for m in sup]) for sup in cur_sup] for n, a in cur.items()}
     nkey = {n: [tuple([a[m] for m in sup]) for sup in nxt_sup] for n, a in nxt.items()}
 
+    # a miss is evaluated on the BDD's cofactor by the current bits (one `let` of the
+    # large BDD per distinct current assignment, then `let`s of a small one)
+    cofactors: list[dict] = [{} for _ in funcs]
+
     def value(k: int, u, v) -> bool:
         key = (ckey[u][k], nkey[v][k])
         r = memo[k].get(key)
         if r is None:
-            a = {n: cur[u][n] for n in cur_sup[k]}
-            a.update({n: nxt[v][n] for n in nxt_sup[k]})
-            r = memo[k][key] = _holds(b, funcs[k], a)
+            f = cofactors[k].get(key[0])
+            if f is None:
+                f = funcs[k]
+                if cur_sup[k]:
+                    f = b.bdd.let({n: cur[u][n] for n in cur_sup[k]}, f)
+                cofactors[k][key[0]] = f
+            r = memo[k][key] = _holds(b, f, {n: nxt[v][n] for n in nxt_sup[k]})
         return r
 
     # rho_e reads many bits: per state, its cofactor and the number of legal inputs
@@ -141,9 +150,14 @@ def verify_machine(game: Game, machine: Machine, *,
     legal_edges: dict = {}  # (u, v) -> (sys safe, env goals, sys goals)
     stuck = unsafe = None
     goal_idx = range(2, len(funcs))
+    all_moves = sum(len(ts) for ts in machine.transitions)
+    done = 0
     while queue:
         u = queue.popleft()
         order.append(u)
+        if progress is not None and len(order) % 64 == 0:
+            progress("transitions", done, all_moves)
+        done += len(machine.transitions[u])
         inputs = set()
         e = env_at(u)
         for v in machine.successors(u):
@@ -248,7 +262,8 @@ def _fairness_explicit(edges: dict, sys_goals, n_env: int, path, state,
     return CheckResult("fairness", True)
 
 
-def expand_minimized(game: Game, machine: Machine) -> Machine:
+def expand_minimized(game: Game, machine: Machine, *,
+                     progress: Progress | None = None) -> Machine:
     """The machine of `explicit`'s form that a minimised machine stands for.
 
     A minimised state holds the outputs only; its transitions carry the
@@ -259,7 +274,8 @@ def expand_minimized(game: Game, machine: Machine) -> Machine:
     them (their initial values from theta_s, their next values from the
     guarantees that read them primed), which must determine them; a machine
     whose hidden variables are not determined raises ValueError.  `origin` of each
-    unfolded state names the minimised state it comes from."""
+    unfolded state names the minimised state it comes from.  `progress` is told
+    ("states unfolded", n, None) every few hundred states."""
     b = game.bdd
     hidden = [game.var(h) for h in machine.hidden]
     h_next = {n for v in hidden for n in v.next_bits}
@@ -268,8 +284,7 @@ def expand_minimized(game: Game, machine: Machine) -> Machine:
     for c in game.sys_safety:
         if b.support(c) & h_next:
             defs &= c
-    choices = [dict(zip([v.name for v in hidden], vals))
-               for vals in itertools.product(*[v.domain() for v in hidden])]
+    first = {v.name: v.domain()[0] for v in hidden}
 
     encoded: dict = {}  # (variable, value, primed) -> its bits: encode each value once
 
@@ -285,14 +300,56 @@ def expand_minimized(game: Game, machine: Machine) -> Machine:
                 out.update(e)
         return out
 
-    def determined(f, fixed: dict, what: str) -> dict:
-        ok = [h for h in choices if _holds(b, f, {**fixed, **bits(h, what == "next")})] \
-            if hidden else [{}]
-        if len(ok) > 1:
-            names = ", ".join(f"`{v.name}`" for v in hidden)
-            raise ValueError(f"cannot verify a minimised machine that hides {names}: the "
-                             f"guarantees do not determine their {what} values")
-        return ok[0] if ok else choices[0]  # none: the check reports the broken guarantee
+    def solve(r, what: str) -> dict:
+        """The hidden values `r` (a BDD over the hidden bits alone: every other bit
+        is fixed) allows: exactly one, or ValueError; none: `first` (the check then
+        reports the broken guarantee)."""
+        primed = what == "next"
+        names = [n for v in hidden for n in (v.next_bits if primed else v.bits)]
+        free = b.support(r) - set(names)
+        if free:  # pragma: no cover - callers fix every other bit
+            raise ValueError(f"the assignment leaves {sorted(free)} free")
+        found: list[dict] = []
+        for a in b.pick_iter(r, names):  # stops at the second value: cheap either way
+            h = {v.name: v.decode(a, primed=primed) for v in hidden}
+            if None in h.values() or h in found:
+                continue  # a code outside a variable's range is no value of it
+            found.append(h)
+            if len(found) > 1:
+                shown = ", ".join(f"`{v.name}`" for v in hidden)
+                raise ValueError(f"cannot verify a minimised machine that hides {shown}: "
+                                 f"the guarantees do not determine their {what} values")
+        return found[0] if found else dict(first)
+
+    # The next hidden values are read off `defs` restricted to a step: one `let` of
+    # the current bits per distinct current assignment (on the bits `defs` reads),
+    # then one of the next shown bits per distinct assignment of the bits that
+    # restriction still reads; what remains is a BDD over the hidden next bits.
+    # Memoised at both levels, a machine costs a few `let`s per state, not one per
+    # step and candidate value as a search over the hidden values would.
+    now_bits = {n for v in game.variables for n in v.bits}
+    defs_cur = sorted(b.support(defs) & now_bits)
+    by_cur: dict = {}  # current bits read by defs -> (restriction, next bits it reads, memo)
+
+    def next_hidden(cur: dict, shown_next: dict) -> dict:
+        key = tuple(cur[m] for m in defs_cur)
+        entry = by_cur.get(key)
+        if entry is None:
+            r = b.bdd.let({m: cur[m] for m in defs_cur}, defs) if defs_cur else defs
+            fresh: dict[tuple, dict] = {}  # next bits read -> the hidden values
+            entry = by_cur[key] = (r, sorted(b.support(r) - h_next), fresh)
+        r, reads, memo = entry
+        nkey = tuple(shown_next[m] for m in reads)
+        h = memo.get(nkey)
+        if h is None:
+            rest = b.bdd.let({m: shown_next[m] for m in reads}, r) if reads else r
+            h = memo[nkey] = solve(rest, "next")
+        return h
+
+    def initial_hidden(shown_now: dict) -> dict:
+        f = game.sys_init
+        reads = sorted(b.support(f) & set(shown_now))
+        return solve(b.bdd.let({m: shown_now[m] for m in reads}, f) if reads else f, "initial")
 
     ids: dict = {}
     queue: deque = deque()
@@ -313,10 +370,12 @@ def expand_minimized(game: Game, machine: Machine) -> Machine:
     for n, s in enumerate(machine.states):
         for a in s.initial_inputs:
             shown = {**a, **s.values}
-            h = determined(game.sys_init, bits(shown), "initial")
+            h = initial_hidden(bits(shown)) if hidden else {}
             node(n, {v.name: {**shown, **h}.get(v.name) for v in game.variables}, True)
     while queue:
         k = queue.popleft()
+        if progress is not None and k % 256 == 0:
+            progress("states unfolded", k, None)
         n, here, _initial = found[k]
         cur = bits(here) if hidden else {}
         targets: dict[int, None] = {}  # in the order first reached, each once
@@ -324,7 +383,7 @@ def expand_minimized(game: Game, machine: Machine) -> Machine:
             for a in t.inputs:
                 shown = {**a, **machine.states[t.target].values}
                 # nothing hidden (no monitors): nothing to recompute
-                h = determined(defs, {**cur, **bits(shown, True)}, "next") if hidden else {}
+                h = next_hidden(cur, bits(shown, True)) if hidden else {}
                 values = {w.name: {**shown, **h}.get(w.name) for w in game.variables}
                 targets.setdefault(node(t.target, values, False))
         trans.append(tuple(Transition(v) for v in targets))

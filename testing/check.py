@@ -12,11 +12,15 @@ environment and checks, with the spec's `SpecMonitor`:
                       loop): every system goal holds somewhere in the loop
     the API itself    refusing inputs the assumptions allow, raising, or
                       returning anything but a mapping is a failure too
+    the output names  compared with the spec's before any step is judged (from
+                      the controller's `schema`, else its reset: `interface.py`);
+                      a mismatch is a `ControllerInterfaceError`, not a
+                      counterexample
 
 A failure raises `CounterexampleError` (a `SpeccError` and an
 `AssertionError`), whose message names the guarantee, its source line and the
-step, and shows the trace as a table in spec names; under hypothesis the plan
-shrinks to a minimal one.  A trace ends without a verdict when the environment
+step, and shows the trace as a table in spec names (a lasso in its shortest
+form, `run.shortest_lasso`); under hypothesis the plan shrinks to a minimal one.  A trace ends without a verdict when the environment
 has no legal move left (the system is then released, `docs/semantics.md`).
 """
 from __future__ import annotations

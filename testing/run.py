@@ -27,16 +27,29 @@ CONFIRM = 32 steps) (a controller that counts laps invisibly for longer can
 defeat this; give it a `state` property or pass `memory=`).  On a
 closed loop in which every environment goal holds, every system goal must hold
 too, else the run violates `G F` of that goal for ever.
+
+A lasso is judged, and reported, in its shortest form (`shortest_lasso`): a
+loop that is k laps of a shorter one becomes that one, and a prefix that ends
+in the loop's states is cut (the loop starts earlier).  Both only cut the end of
+the run: the rows kept are the first rows of the real run, and the real run
+repeats the shorter loop from its new start to where it was stopped.  The
+verdict is taken on the closed-loop states (the compiler's monitor variables
+included: they lag a step behind, so the first lap of a loop can hold other
+goals than the laps after it); a counterexample is then shown cut once more on
+what a person sees, the spec's variables and the controller's memory, which
+describes the same infinite run.  `replay` of such a lasso runs its loop again
+until the closed-loop state repeats too (at most LAPS laps).
 """
 from __future__ import annotations
 
 import operator
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
+from .interface import check_names, check_schema
 from .model import Move, SpecModel
 from .trace import CounterexampleError, Trace
 
-__all__ = ["ClosedLoop", "realise", "replay", "memory_probe"]
+__all__ = ["ClosedLoop", "realise", "replay", "memory_probe", "shortest_lasso"]
 
 def memory_probe(controller) -> Callable[[], object] | None:
     """How to read a controller's memory, or None: `node`, the state buffer of a C
@@ -52,6 +65,24 @@ def memory_probe(controller) -> Callable[[], object] | None:
     return None
 
 
+def shortest_lasso(nodes: Sequence, start: int) -> tuple[int, int]:
+    """The shortest form of a lasso (module docstring): `(start, last)`.
+
+    `nodes[k]` is the closed-loop state after step k (hashable, the controller's
+    memory included when it is known) and `nodes[-1] == nodes[start]`.  In the
+    result `nodes[last] == nodes[start]`, the loop is steps start + 1 .. last, and
+    it has the least period of the given loop."""
+    n = len(nodes) - 1 - start
+    if n < 1:
+        return start, len(nodes) - 1
+    period = next(p for p in range(1, n + 1) if n % p == 0 and
+                  all(nodes[start + i] == nodes[start + i + p] for i in range(n - p)))
+    last = start + period
+    while start > 0 and nodes[start - 1] == nodes[last - 1]:  # rotate into the prefix
+        start, last = start - 1, last - 1
+    return start, last
+
+
 class ClosedLoop:
     """One controller against a spec: reset, step, verdicts memoised (module docstring)."""
 
@@ -62,16 +93,18 @@ class ClosedLoop:
         self.trace = Trace(mode=mode, input_names=model.input_names,
                            output_names=model.output_names)
         self.held: list[frozenset] = []  # per step: the justice goals that held
+        check_schema(model, controller)  # other output names: say so before anything runs
         names = model.output_names
         get = operator.itemgetter(*names) if names else (lambda y: ())
         self._get_outputs = get if len(names) != 1 else (lambda y: (get(y),))
+        self._output_set = frozenset(names)
 
     # ---- failures
     def fail(self, message: str, reason: str, prop=None, cause: BaseException | None = None):
         err = CounterexampleError(message, trace=self.trace, step=len(self.trace) - 1,
                                   reason=reason, prop=prop, file=self.model.file,
                                   source=self.model.spec.source)
-        self.trace.end = "violation"
+        self.trace.end = "loop" if reason == "liveness" else "violation"
         if cause is not None:
             err.__cause__ = cause
         raise err
@@ -133,6 +166,8 @@ class ClosedLoop:
     # ---- the run
     def reset(self, move: Move) -> None:
         y = self._call(self.ctl.reset, move, "reset")
+        if y.keys() != self._output_set:  # other names: the wiring is wrong, not a step
+            check_names(self.model, y.keys(), "the outputs of its first reset")
         yk = self._outputs_key(y)
         ck = (move.codes, yk)
         got = self.model.starts.get(ck) if yk is not None else None
@@ -175,23 +210,35 @@ class ClosedLoop:
         key, events, held = got
         self._judge(events, held, key)
 
-    def judge_loop(self, start: int) -> None:
-        """The lasso closing at the current step onto step `start`: fairness, then liveness."""
+    def judge_loop(self, start: int, nodes: Sequence) -> None:
+        """The lasso closing at the current step onto step `start`: fairness, then liveness.
+
+        `nodes`: the (state key, memory) after each step of the trace; the trace is
+        cut to the lasso's shortest form (module docstring)."""
         tr = self.trace
-        tr.loop_start = start
-        tr.end = "loop"
-        seen = frozenset().union(*self.held[start + 1:])
-        env = [info.name for info, _f, _n in self.model.shared_monitor.goals["env"]]
-        tr.fair = all(n in seen for n in env)
-        if not tr.fair:
-            return
-        for info, _f, _n in self.model.shared_monitor.goals["sys"]:
-            if info.name not in seen:
-                self.fail(f"guarantee `{info.name}` [justice] never holds on a fair loop: "
-                          f"the closed loop returns from step {len(tr) - 1} to step {start}, "
-                          f"every assumption goal holds in the loop, and `{info.name}` "
-                          f"holds at none of steps {start + 1}..{len(tr) - 1}",
-                          "liveness", prop=info)
+        start, last = shortest_lasso(nodes, start)
+        seen = frozenset().union(*self.held[start + 1:last + 1])
+        goals = self.model.shared_monitor.goals
+        fair = all(info.name in seen for info, _f, _n in goals["env"])
+        missed = next((info for info, _f, _n in goals["sys"] if info.name not in seen),
+                      None) if fair else None
+        if missed is not None:  # shown on the spec's variables: the same infinite run
+            start, last = shortest_lasso(self._public(nodes[:last + 1]), start)
+        del tr.inputs[last + 1:], tr.outputs[last + 1:], self.held[last + 1:]
+        tr.loop_start, tr.end, tr.fair = start, "loop", fair
+        if missed is not None:
+            where = (f"holds at none of its steps {start + 1}..{last}" if last > start + 1
+                     else f"does not hold at step {last}, its only step")
+            self.fail(f"guarantee `{missed.name}` [justice] never holds on a fair loop: "
+                      f"the closed loop returns from step {last} to step {start}, every "
+                      f"assumption goal holds in the loop, and `{missed.name}` {where}",
+                      "liveness", prop=missed)
+
+    def _public(self, nodes: Sequence) -> list:
+        """`nodes` without the compiler's monitor variables (what a trace table shows)."""
+        shown = set(self.model.input_names + self.model.output_names)
+        at = [i for i, n in enumerate(self.model.names) if n in shown]
+        return [(None if k is None else tuple(k[i] for i in at), mem) for k, mem in nodes]
 
 
 def mon_names(mon) -> tuple:
@@ -251,6 +298,9 @@ def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
             gi = (gi + 1) % goals
 
     loop.reset(_pick(model, init, plan.init, adversarial))
+    probe = memory if memory is not None else memory_probe(controller)
+    mem = probe or (lambda: None)
+    nodes = [(loop.key, mem())] if fair else []  # the closed-loop state after each step
     for ch in _chunks(plan.steps):
         if loop.key is None:
             break
@@ -260,14 +310,14 @@ def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
             return tr
         loop.step(_pick(model, ms, ch, adversarial))
         advance()
+        if fair:
+            nodes.append((loop.key, mem()))
     if loop.key is None:
         tr.end = "dead end"
         return tr
     if not fair:
         tr.end = "length"
         return tr
-    probe = memory if memory is not None else memory_probe(controller)
-    mem = probe or (lambda: None)
     policy: dict = {}
     seen: dict = {}  # loop-phase state -> trace index of its first visit
     hist: dict = {}  # trace index -> loop-phase state
@@ -278,19 +328,19 @@ def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
         if loop.key is None:
             tr.end = "dead end"
             return tr
-        k = (loop.key, gi, mem())
         t = len(tr) - 1
+        k = (nodes[t], gi)
         hist[t] = k
         if pending is not None:
             again, period = pending
             if k != hist[t - period]:  # not periodic after all: look for a loop afresh
                 pending, seen = None, {k: t}
             elif t - again >= max(3 * period, CONFIRM):
-                loop.judge_loop(t - period)
+                loop.judge_loop(t - period, nodes)
                 return tr
         elif k in seen:
             if probe is not None:  # the controller's memory is in the key: an exact loop
-                loop.judge_loop(seen[k])
+                loop.judge_loop(seen[k], nodes)
                 return tr
             pending = (t, t - seen[k])
         else:
@@ -305,8 +355,34 @@ def realise(model: SpecModel, controller, plan, *, memory=None) -> Trace:
             m = policy[k] = _pick(model, model.safest(ms), next(choices, _ZERO), False)
         loop.step(m)
         advance()
+        nodes.append((loop.key, mem()))
     tr.end = "no loop"
     return tr
+
+
+LAPS = 64  # laps `replay` runs a lasso's loop again for its monitor variables to repeat
+
+
+def _close(loop: ClosedLoop, nodes: list, start: int, lap: list[Move], node) -> int | None:
+    """The step the replayed lasso `nodes` (loop: the moves `lap` from step `start`)
+    returns to, running the loop again while only the spec's variables repeat
+    (module docstring); None if it does not return."""
+    if nodes[start] == nodes[-1]:
+        return start
+    pub = loop._public([nodes[start], nodes[-1]])
+    if pub[0] != pub[1]:
+        return None
+    ends = {nodes[start]: start, nodes[-1]: len(nodes) - 1}
+    for _ in range(LAPS):
+        for m in lap:
+            if loop.key is None or not loop.accepts(m.values):
+                return None
+            loop.step(m)
+            nodes.append(node())
+        if nodes[-1] in ends:
+            return ends[nodes[-1]]
+        ends[nodes[-1]] = len(nodes) - 1
+    return None
 
 
 def replay(model: SpecModel, controller, trace: Trace, *, memory=None) -> Trace:
@@ -336,8 +412,11 @@ def replay(model: SpecModel, controller, trace: Trace, *, memory=None) -> Trace:
         loop.step(move(x))
         keys.append((loop.key, probe() if probe else None))
     s = trace.loop_start
-    if s is not None and s < len(keys) - 1 and keys[s] == keys[-1] and loop.key is not None:
-        loop.judge_loop(s)
-    else:
-        tr.end = "length" if loop.key is not None else "dead end"
+    if s is not None and s < len(keys) - 1 and loop.key is not None:
+        lap = [move(x) for x in trace.inputs[s + 1:]]
+        at = _close(loop, keys, s, lap, lambda: (loop.key, probe() if probe else None))
+        if at is not None:
+            loop.judge_loop(at, keys)
+            return tr
+    tr.end = "length" if loop.key is not None else "dead end"
     return tr

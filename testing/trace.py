@@ -105,7 +105,7 @@ class Trace:
 class CounterexampleError(SpeccError, AssertionError):
     """A controller broke the spec on a trace: the trace, the step and the property.
 
-    `trace` is the run up to the failure (for liveness: the whole lasso), `step`
+    `trace` is the run up to the failure (for liveness: the lasso, shortest form), `step`
     the failing step, `prop` the `PropertyInfo` of the guarantee (name, part,
     source line), `reason` one of "init", "safety", "range", "liveness",
     "refused" (the controller rejected inputs the assumptions allow),

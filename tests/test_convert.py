@@ -403,3 +403,53 @@ def test_cli_convert_defines_and_errors(tmp_path, capsys):
     bad.write_text("sys y : 0..200\nguarantee always y' = 100 * y\n")
     assert main(["convert", str(bad), "--to", "structuredslugs"]) == 2
     assert "factor 100" in capsys.readouterr().err
+
+
+# ---- enumerations through Slugs' formats (issue 15, item 6) ----------------------------
+ENUMS = """env human : {a, b}
+sys robot : {idle, help, wait}
+sys lamp : bool
+guarantee always human = b -> robot' = help
+guarantee always robot = wait -> lamp
+guarantee always eventually robot = idle
+assume always eventually human = a
+"""
+
+
+@pytest.mark.parametrize("fmt", ["slugsin", "structuredslugs"])
+def test_enumerations_survive_the_round_trip_through_slugs(fmt, tmp_path, capsys):
+    src = tmp_path / "e.gr1"
+    src.write_text(ENUMS)
+    mid, back = tmp_path / f"e.{fmt}", tmp_path / "back.gr1"
+    assert main(["convert", str(src), "--to", fmt, "-o", str(mid)]) == 0
+    assert main(["convert", str(mid), "--to", "gr1", "-o", str(back)]) == 0
+    capsys.readouterr()
+    text = back.read_text()
+    lines = text.splitlines()
+    assert "env human : {a, b}" in lines and "sys robot : {idle, help, wait}" in lines
+    assert "sys lamp : bool" in lines
+    assert "guarantee always eventually robot = idle" in lines
+    assert "assume always eventually human = a" in lines
+    assert "robot' = help" in text
+    assert "robot != wait" in text or "!robot = wait" in text  # as each format writes it
+    assert _verdicts(parse(text, "back.gr1")) == _verdicts(parse(ENUMS, "e.gr1"))
+
+
+def test_an_integer_the_comment_does_not_fit_stays_an_integer():
+    # the values of a comment that names another variable, or has too few values, or
+    # names that clash, are not taken; nor are they for an integer used in arithmetic
+    text = ("[INPUT]\n# other : {a, b}\nx@0.0.1\n# y : {a, b}\ny@0.0.2\ny@1\n"
+            "# z : {p, q}\nz@0.0.1\n# w : {lamp, q}\nw@0.0.1\n"
+            "[OUTPUT]\nlamp\n[ENV_INIT]\n| ! y@0.0.2 ! y@1\n[ENV_TRANS]\n| ! y@0.0.2' ! y@1'\n"
+            "[SYS_LIVENESS]\n& lamp & x@0.0.1 & y@0.0.2 & z@0.0.1 w@0.0.1\n")
+    r = readable("slugsin", text, "t.slugsin")
+    decls = {it.names[0]: it.type for it in r.spec.items if isinstance(it, A.VarDecl)}
+    assert decls["x"] == A.TRange(A.Num(0), A.Num(1))      # the comment names `other`
+    assert decls["y"] == A.TRange(A.Num(0), A.Num(2))      # three values, two names
+    assert decls["z"] == A.TEnum(("p", "q"))
+    assert decls["w"] == A.TRange(A.Num(0), A.Num(1))      # `lamp` is a variable
+    s = ("[INPUT]\n# values 0 = a, 1 = b\nh:0...1\n[OUTPUT]\nn:0...3\n"
+         "[SYS_TRANS]\nn' = h' + 1\n[SYS_LIVENESS]\nh = 1\n")
+    r = readable("structuredslugs", s, "t.structuredslugs")
+    decls = {it.names[0]: it.type for it in r.spec.items if isinstance(it, A.VarDecl)}
+    assert decls["h"] == A.TRange(A.Num(0), A.Num(1))      # `h' + 1` is arithmetic

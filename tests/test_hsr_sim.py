@@ -225,7 +225,7 @@ def test_plot_from_run_and_from_trace(hsr, consts, tmp_path):
                        policy="hold")
     buf = io.StringIO()
     TraceWriter(buf, {"plant": "hsr-sim"}).write_all(res.records)
-    _header, back = read_trace(buf.getvalue().splitlines())
+    back = read_trace(buf.getvalue().splitlines()).records
     s = hsr_series(res)
     assert hsr_series(back) == s
     assert s["breaks"] == [(next(e["t"] for e in plant.log if e["type"] == "break_start"),
@@ -249,4 +249,4 @@ def test_cli_run_hsr_sim(tmp_path, capsys):
         assert key in out
     assert out["assumption_violations"] == [] and out["guarantee_violations"] == []
     assert 0 < out["backlog_min"] <= out["backlog_max"] <= 26 and out["breaks"] == 1
-    assert png.stat().st_size > 10_000 and trace.read_text().count("\n") == out["steps"] + 1
+    assert png.stat().st_size > 10_000 and trace.read_text().count("\n") == out["steps"] + 2

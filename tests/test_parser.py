@@ -518,10 +518,11 @@ def test_lines_are_counted_at_newlines_only():
 
 def test_deep_nesting_is_a_located_syntax_error():
     # a chain nested deeper than specc handles is refused where it gets too deep, not
-    # with a RecursionError or a lark exception
+    # with a RecursionError or a lark exception (a flat `&` or `|` chain does not nest:
+    # tests/test_user_limits.py)
     for text in ["guarantee " + "!" * 5000 + "x",
                  "guarantee x" + " <-> x" * 5000,
-                 "guarantee x" + " & x" * 5000,
+                 "guarantee x" + " xor x" * 5000,
                  "guarantee " + "(x & " * 5000 + "x" + ")" * 5000]:
         err = syntax_error(text)
         assert err.loc.line == 1 and err.loc.column > 1

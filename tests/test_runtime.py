@@ -348,7 +348,10 @@ def test_trace_round_trip_and_replay(tmp_path, arbiter, capsys):
                  "--trace", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["steps"] == 60 and summary["guarantee_violations"] == []
-    header, records = read_trace(out.read_text().splitlines(), str(out))
+    t = read_trace(out.read_text().splitlines(), str(out))
+    header, records = t.header, t.records
+    assert t.end == {"end": True, "records": 60, "steps": 60, "status": "completed",
+                     "reason": ""}
     assert header["spec"] == ARBITER and header["controller"] == "python"
     assert len(records) == 60 and records[0]["action"] == "reset"
     for form in FORMS:
@@ -405,8 +408,13 @@ def test_trace_writer_header():
     buf = io.StringIO()
     w = TraceWriter(buf, {"spec": "s.gr1"})
     w.write({"step": 0, "action": "reset", "inputs": {}})
-    header, recs = read_trace(buf.getvalue().splitlines())
-    assert header["spec"] == "s.gr1" and recs == [{"step": 0, "action": "reset", "inputs": {}}]
+    t = read_trace(buf.getvalue().splitlines())
+    assert t.header["spec"] == "s.gr1" and t.records == [{"step": 0, "action": "reset",
+                                                          "inputs": {}}]
+    assert t.end is None and t.cut_off == "<trace>: the trace ends without its end record: " \
+        "cut off after step 0"
+    w.end(1, "completed")
+    assert read_trace(buf.getvalue().splitlines()).cut_off is None
 
 
 def test_cli_run_exit_codes(capsys):

@@ -370,3 +370,122 @@ def test_cli_exit_codes_and_output(tmp_path):
         assert msg in r.stderr and "Traceback" not in r.stderr, (ref, r.stderr)
     r = _specc("test", str(tmp_path / "bad.py"), "--controller", "ctl:Controller", cwd=tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+# ---- lassos in their shortest form ------------------------------------------------------
+
+def GreedyArbiter():
+    """Safe but unfair: it grants the lowest-numbered requesting client (tests/data)."""
+    import runpy
+    return runpy.run_path(str(ROOT / "tests" / "data" / "greedy_arbiter.py"))["Greedy"]()
+
+
+def test_shortest_lasso():
+    from specc.testing.run import shortest_lasso
+    a, b, c, x = "abcx"
+    assert shortest_lasso([a, b, c, b, c, b], 1) == (1, 3)  # two laps of (b c): one
+    assert shortest_lasso([x, b, c, b, c], 2) == (1, 3)  # the prefix ended in a loop state
+    assert shortest_lasso([a] + [b] * 35, 34) == (1, 2)  # 36 identical rows: a 1-step loop
+    assert shortest_lasso([a, b, c, a, b, c, a], 3) == (0, 3)  # both at once
+    assert shortest_lasso([a, b, a], 0) == (0, 2)  # already shortest
+
+
+def test_a_replayed_loop_of_identical_rows_shrinks_to_one_step():
+    b = bundle("arbiter.gr1")
+    asking = {"r[1]": True, "r[2]": True, "r[3]": True}
+    with pytest.raises(CounterexampleError) as info:
+        check_controller(b, GreedyArbiter(), Trace(inputs=[asking] * 36, loop_start=34))
+    e = info.value
+    assert e.reason == "liveness" and e.prop.name == "resp[2]"
+    assert (e.trace.loop_start, len(e.trace)) == (1, 3)
+    assert "returns from step 2 to step 1" in e.render()
+    # the shown lasso repeats on the spec's variables, not yet on the monitor's (resp[1]'s
+    # flag lags a step): replaying it runs the loop again until both repeat
+    with pytest.raises(CounterexampleError) as again:
+        check_controller(b, GreedyArbiter(), e.trace)
+    assert again.value.trace.as_dict() == dict(e.trace.as_dict(), mode="replay")
+    del info, e, again
+
+
+@pytest.mark.parametrize("memory", [None, lambda: None], ids=["hidden", "exact"])
+def test_fair_traces_report_the_greedy_arbiter_with_a_one_step_loop(memory):
+    import random
+    b = bundle("arbiter.gr1")
+    rng = random.Random(1)
+    found = []
+    for _ in range(3000):
+        plan = TracePlan("fair", rng.randbytes(3), rng.randbytes(3 * rng.randrange(8)),
+                         rng.randbytes(192), 64)
+        try:
+            check_controller(b, GreedyArbiter(), plan, memory=memory)
+        except CounterexampleError as e:
+            found.append(e.trace)
+            break
+    assert found, "no fair plan caught the greedy arbiter"
+    tr = found[0]
+    s = tr.loop_start
+    assert len(tr) - 1 - s == 1  # one step repeats
+    # the prefix does not end in the loop's state (it would be part of the loop)
+    assert s == 0 or (tr.inputs[s - 1], tr.outputs[s - 1]) != (tr.inputs[s], tr.outputs[s])
+
+
+# ---- a controller whose outputs are not the spec's ----------------------------------------
+
+class Renamed:
+    """Outputs named grant1.. instead of the spec's g[1].."""
+
+    def reset(self, x):
+        return {f"grant{i}": False for i in (1, 2, 3)}
+
+    def step(self, x):
+        return {f"grant{i}": False for i in (1, 2, 3)}
+
+
+class RenamedWithSchema(Renamed):
+    schema = {"inputs": ({"name": f"r[{i}]", "type": "bool"} for i in (1, 2, 3)),
+              "outputs": tuple({"name": n, "type": "bool"}
+                               for n in ("g[1]", "grant2", "grant3", "extra"))}
+
+    def reset(self, x):
+        raise AssertionError("the schema is read before anything runs")
+
+
+def test_wrong_output_names_are_reported_before_anything_runs():
+    from specc.lang import SpeccUsageError
+    from specc.testing import explore
+    b = bundle("arbiter.gr1")
+    plan = TracePlan("safe", b"\0\0\0", b"\0\0\0" * 3)
+    with pytest.raises(SpeccUsageError) as info:
+        check_controller(b, Renamed(), plan)
+    text = info.value.render()
+    assert "outputs do not match the spec's" in text
+    assert "missing g[1], g[2], g[3]" in text and "extra grant1, grant2, grant3" in text
+    assert "range of" not in text and "first reset" in text
+    with pytest.raises(SpeccUsageError) as info:
+        check_controller(b, RenamedWithSchema(), plan)
+    text = info.value.render()
+    assert "missing g[2], g[3]" in text and "extra extra, grant2, grant3" in text
+    assert "schema" in text
+    with pytest.raises(SpeccUsageError):
+        explore(b, Renamed)
+    with pytest.raises(SpeccUsageError):
+        run_state_machine_as_test(controller_machine(b, Renamed),
+                                  settings=settings(max_examples=5, **CI))
+    del info
+
+
+def test_cli_wrong_output_names_exit_2(tmp_path):
+    (tmp_path / "renamed.py").write_text(textwrap.dedent("""
+        class Renamed:
+            def reset(self, x):
+                return {f"grant{i}": False for i in (1, 2, 3)}
+            def step(self, x):
+                return {f"grant{i}": False for i in (1, 2, 3)}
+    """))
+    r = _specc("test", str(ROOT / "examples" / "arbiter.gr1"), "--controller",
+               "renamed.py:Renamed", cwd=tmp_path)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "outputs do not match the spec's" in r.stderr
+    assert "missing g[1], g[2], g[3]; extra grant1, grant2, grant3" in r.stderr
+    assert "COUNTEREXAMPLE" not in r.stdout and "Traceback" not in r.stderr
+    assert "mode " not in r.stdout  # nothing ran

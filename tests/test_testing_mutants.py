@@ -5,8 +5,9 @@ refill, redirect a transition, delay a move) run through
 `InterpretedController(machine, game=...)`.  The symbolic verifier
 (`specc.synth.verify.check`) decides which mutants violate the spec; among
 those, `specc.testing` must kill at least 95 % within a bounded number of
-examples per mode, and what the traces miss the breadth-first `explore` (every
-legal input in every reachable state) must catch.  The default run mutates the
+examples per mode, and the breadth-first `explore` (every legal input in every
+reachable state, then the fair cycles of the graph it explored) must catch every
+one of them, those that only break liveness included.  The default run mutates the
 grid robot; the HSR delivery machine (each verification takes seconds) is
 marked slow.
 """
@@ -117,8 +118,8 @@ def explored(b, m, bound: int) -> bool:
 
 def kill_rate(name: str, n: int, examples: int, length: int, seed: int = 0,
               bound: int | None = None):
-    """(violating mutants, killed by traces, safety violators (initial, moves, safety:
-    what exploration judges; fairness needs lassos), killed by exploration, by either)."""
+    """(violating mutants, killed by traces, safety violators (initial, moves, safety;
+    the others break fairness only), killed by exploration, by either)."""
     b = SpecBundle.from_file(str(ROOT / "examples" / name))
     machine, game = b.machine, b.game
     rng = random.Random(seed)
@@ -150,10 +151,10 @@ def _report(name, bad, dead, how="traces"):
 def test_mutants_of_the_grid_robot_are_killed():
     bad, dead, unsafe, found, either = kill_rate("grid_robot.gr1", 12, examples=40,
                                                  length=20, bound=5000)
-    assert bad >= 10 and unsafe >= 5
+    assert bad >= 10 and 5 <= unsafe < bad  # some mutants break liveness only
     assert _report("grid_robot.gr1", bad, dead) >= 0.95
-    # exploration judges no lassos: it must catch every mutant that breaks safety
-    assert found == unsafe, (found, unsafe)
+    # exploration judges safety and fair cycles: it catches every violating mutant
+    assert found == bad, (found, bad, unsafe)
 
 
 @pytest.mark.slow
@@ -166,5 +167,5 @@ def test_mutants_of_the_hsr_controller_are_killed():
     assert bad >= 20
     _report("hsr_delivery.gr1", bad, dead)
     _report("hsr_delivery.gr1", bad, found, "exploration")
-    assert found == unsafe, (found, unsafe)
+    assert found == bad, (found, bad, unsafe)
     assert _report("hsr_delivery.gr1", bad, either, "traces or exploration") >= 0.95

@@ -16,7 +16,8 @@ import re
 from dataclasses import dataclass
 
 from .. import ast as A
-from ..errors import Location
+from ..errors import Location, SpeccRangeError
+from ..numbers import int_literal
 from ..walk import fold
 from .slugsin import Names, _keywords, balanced
 
@@ -575,7 +576,10 @@ def _find_integers(imp, items: list) -> dict[str, _Int]:
         m = _BIT0.match(orig)
         if not m:
             continue
-        base, lo, hi = m.group(1), int(m.group(2)), int(m.group(3))
+        try:
+            base, lo, hi = m.group(1), int_literal(m.group(2)), int_literal(m.group(3))
+        except SpeccRangeError:  # bounds beyond specc's integers: keep the bits as Booleans
+            continue
         if hi <= lo:
             continue
         width = (hi - lo).bit_length()

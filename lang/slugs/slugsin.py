@@ -53,6 +53,7 @@ from functools import lru_cache
 from .. import ast as A
 from ..errors import (Location, SpeccError, SpeccNameError, SpeccSyntaxError, SpeccTypeError,
                       SpeccUnsupportedError)
+from ..numbers import int_literal
 from ..walk import postorder
 
 __all__ = ["parse_slugsin", "read_slugsin", "SECTIONS"]
@@ -286,7 +287,7 @@ class PrefixParser:
                 if pos >= len(toks) or not toks[pos].text.isdigit():
                     raise self.err("`$` must be followed by the number of buffer elements, "
                                    "e.g. `$ 2 a ? 0`", toks[pos] if pos < len(toks) else tok, line)
-                n = int(toks[pos].text)
+                n = int_literal(toks[pos].text, loc_of(self.file, toks[pos]), self.source)
                 if n == 0:
                     raise self.err("a memory buffer `$ 0` has no elements; it needs at least one",
                                    toks[pos], line)
@@ -299,7 +300,7 @@ class PrefixParser:
                                    "e.g. `? 0`", toks[pos] if pos < len(toks) else tok, line)
                 itok = toks[pos]
                 pos += 1
-                i = int(itok.text)
+                i = int_literal(itok.text, loc_of(self.file, itok), self.source)
                 buf = next((f for f in reversed(stack) if f[0] == "$"), None)
                 if buf is None:
                     raise self.err(f"`? {i}` recalls a buffer element outside any buffer "

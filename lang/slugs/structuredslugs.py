@@ -63,6 +63,7 @@ from dataclasses import dataclass
 
 from .. import ast as A
 from ..errors import Location, SpeccNameError, SpeccSyntaxError, SpeccTypeError
+from ..numbers import int_literal
 from .slugsin import (SECTIONS, Emitter, Imported, Line, Names, PrefixParser,
                       SpeccUnsupportedError, Tok, Var, check_reads, foreign_section_error,
                       line_loc, lines_of, loc_of, make_prop)
@@ -387,7 +388,7 @@ class _Formula:
         t = self.peek()
         if t.kind == "num":
             self.take(1)
-            return A.Num(int(t.text), self.loc(t))
+            return A.Num(int_literal(t.text, self.loc(t), self.source), self.loc(t))
         if self.is_char("("):
             self.take(1)
             e = self.numexpr(primed)
@@ -490,7 +491,7 @@ class _Importer:
             if len(bounds) != 2 or len(m) != 2:
                 raise SpeccSyntaxError("an integer is declared `name:lo...hi` with two numbers and "
                                        "three dots, e.g. `x:0...7`", loc, source=self.source)
-            lo, hi = int(m[0].group(1)), int(m[1].group(1))
+            lo, hi = (int_literal(r.group(1), loc, self.source) for r in m)
             name = parts[0]
             if not name:
                 raise SpeccSyntaxError("the integer has no name; write `name:lo...hi`", loc,

@@ -23,6 +23,11 @@ makes the printed text pleasant to read without changing that meaning:
   `x in 2..4`, `x in {1, 4}`, or a sum such as `n' = a' + b' + c'` when its
   truth depends only on a +/-1 combination of the integers.  A bit still
   needed on its own is a define (`x_bit1 := x in {2, 3}`);
+- **enumerations are restored** where the file names their values: an integer
+  `x : 0..k-1` whose declaration follows the comment specc's exporter writes
+  (`# x : {a, b}` in `.slugsin`, `# values 0 = a, 1 = b` in `.structuredslugs`;
+  docs/formats.md) becomes `x : {a, b}`, provided every use of `x` compares it
+  with constants (`x = 1` is then `x = b`, `x <= 1` is `x in {a, b}`);
 - constants are folded (`a xor true` is `!a`, `b & true` is `b`);
 - formulas nested deeper than `.gr1`'s parser accepts are cut into defines.
 
@@ -33,6 +38,7 @@ corpus, under both initial-condition readings).
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from .. import ast as A
@@ -135,6 +141,7 @@ def readable(fmt: str, text: str, file: str = "<input>") -> Readable:
     dropped: dict[int, str] = {}  # item index -> why it is left out
     if fmt == "slugsin":
         items, integers, dropped = _recover(imp, items, section_of)
+    items = _restore_enums(items, comments)
 
     cut_names = Names()
     cut_names.taken |= {n for it in items for n in _item_names(it)}
@@ -276,6 +283,149 @@ def _recover(imp, items: list, section_of):
     dropped = {len(head) + i: r for i, r in dropped_rest.items()}
     out, dropped = _unused_defines(out, dropped)
     return out, {v.name: (v.lo, v.hi, tuple(v.bits)) for v in ints.values()}, dropped
+
+
+# ---- enumerations named by the exporter's comments -------------------------------------
+
+_ENUM_SLUGSIN = re.compile(r"#\s*([A-Za-z_][A-Za-z0-9_]*)\s*:\s*\{([^{}]*)\}\s*\Z")
+_ENUM_VALUE = re.compile(r"\s*(\d+)\s*=\s*(\S+)\s*\Z")
+_CMP_VALUES = {"=": lambda v, c: v == c, "!=": lambda v, c: v != c, "<": lambda v, c: v < c,
+               "<=": lambda v, c: v <= c, ">": lambda v, c: v > c, ">=": lambda v, c: v >= c}
+_FLIP = {"=": "=", "!=": "!=", "<": ">", "<=": ">=", ">": "<", ">=": "<="}
+
+
+def _enum_values(comment: str, name: str) -> list[str] | None:
+    """The value names a comment before `name`'s declaration gives, in code order."""
+    m = _ENUM_SLUGSIN.match(comment)
+    if m:
+        return [v.strip() for v in m.group(2).split(",")] if m.group(1) == name else None
+    for part in comment.lstrip("#").split(";"):
+        part = part.strip()
+        if part.startswith("values "):
+            pairs = [_ENUM_VALUE.match(p) for p in part[len("values "):].split(",")]
+            if all(pairs) and [int(p.group(1)) for p in pairs if p] == list(range(len(pairs))):
+                return [p.group(2) for p in pairs if p]
+    return None
+
+
+def _enum_var(e, enums: dict) -> str | None:
+    """The enumeration `e` reads when it is `x` or `x'`."""
+    if isinstance(e, A.Next):
+        e = e.expr
+    return e.id if isinstance(e, A.Name) and e.id in enums else None
+
+
+def _enum_compare(e, enums: dict):
+    """(variable side, the codes that satisfy e) when `e` compares an enumeration with
+    constants, else None."""
+    if isinstance(e, A.Binary) and e.op in _CMP_VALUES:
+        for var, num, op in ((e.left, e.right, e.op), (e.right, e.left, _FLIP[e.op])):
+            name = _enum_var(var, enums)
+            if name is not None and isinstance(num, A.Num):
+                return var, {c for c in range(len(enums[name])) if _CMP_VALUES[op](c, num.value)}
+    if isinstance(e, A.InSet) and _enum_var(e.expr, enums) is not None \
+            and all(isinstance(m, A.Num) for m in e.members):
+        return e.expr, {m.value for m in e.members if isinstance(m, A.Num)}
+    if isinstance(e, A.InRange) and _enum_var(e.expr, enums) is not None \
+            and isinstance(e.lo, A.Num) and isinstance(e.hi, A.Num):
+        return e.expr, set(range(e.lo.value, e.hi.value + 1))
+    return None
+
+
+def _expr_kids(e) -> tuple:
+    if isinstance(e, (A.Unary, A.Next, A.Temporal)):
+        return (e.expr,)
+    if isinstance(e, (A.Binary, A.TemporalBinary)):
+        return (e.left, e.right)
+    if isinstance(e, A.InSet):
+        return (e.expr, *e.members)
+    if isinstance(e, A.InRange):
+        return (e.expr, e.lo, e.hi)
+    return ()
+
+
+def _restore_enums(items: list, comments: dict[int, str]) -> list:
+    """Integers `x : 0..k-1` declared right after a comment naming k values, and used
+    only in comparisons with constants, as enumerations (see the module docstring).
+    An integer the comment does not fit (another name, another number of values,
+    names that are not identifiers, are repeated or clash with the spec's names)
+    stays an integer."""
+    taken = {n for it in items for n in _item_names(it)}
+    enums: dict[str, list[str]] = {}
+    for it in items:
+        if not (isinstance(it, A.VarDecl) and len(it.names) == 1 and not it.dims
+                and isinstance(it.type, A.TRange) and it.type.lo == A.Num(0)
+                and isinstance(it.type.hi, A.Num) and it.loc.line):
+            continue
+        values = _enum_values(comments.get(it.loc.line - 1, ""), it.names[0])
+        if (values and len(values) == it.type.hi.value + 1 and len(set(values)) == len(values)
+                and all(_ident(v) == v for v in values) and not taken & set(values)):
+            enums[it.names[0]] = values
+    if not enums:
+        return items
+    bodies = [it.body for it in items if isinstance(it, (A.Prop, A.DefineDecl))]
+    for e in preorder(bodies, _expr_kids):  # a use other than a comparison keeps an integer
+        if _enum_compare(e, enums) is None:
+            for k in _expr_kids(e):
+                name = _enum_var(k, enums) if not isinstance(e, A.Next) else None
+                if name is not None:
+                    enums.pop(name)
+    for e in bodies:
+        name = _enum_var(e, enums)
+        if name is not None:
+            enums.pop(name)
+    if not enums:
+        return items
+
+    def combine(e, kids: list):
+        hit = _enum_compare(e, enums)
+        if hit is not None:
+            var, codes = hit
+            values = enums[_enum_var(var, enums) or ""]
+            loc = e.loc
+            if not codes & set(range(len(values))):
+                return A.BoolLit(False, loc)
+            if len(codes) == 1:
+                return A.Binary("=", var, A.Name(values[codes.pop()], loc), loc)
+            rest = [v for c, v in enumerate(values) if c not in codes]
+            if not rest:
+                return A.BoolLit(True, loc)
+            if len(rest) == 1:
+                return A.Binary("!=", var, A.Name(rest[0], loc), loc)
+            return A.InSet(var, tuple(A.Name(v, loc) for c, v in enumerate(values)
+                                      if c in codes), loc)
+        if all(k is o for k, o in zip(kids, _expr_kids(e))):
+            return e
+        return _rebuilt(e, kids)
+
+    out = []
+    for it in items:
+        if isinstance(it, A.VarDecl) and it.names[0] in enums:
+            it = A.VarDecl(it.owner, it.names, it.dims, A.TEnum(tuple(enums[it.names[0]]),
+                                                                 it.type.loc), it.loc)
+        elif isinstance(it, A.Prop):
+            it = A.Prop(it.kind, it.name, it.init, fold(it.body, _expr_kids, combine), it.loc)
+        elif isinstance(it, A.DefineDecl):
+            it = A.DefineDecl(it.name, it.params, fold(it.body, _expr_kids, combine), it.loc)
+        out.append(it)
+    return out
+
+
+def _rebuilt(e, kids: list):
+    """`e` over new children (`_expr_kids` order)."""
+    if isinstance(e, A.Unary):
+        return A.Unary(e.op, kids[0], e.loc)
+    if isinstance(e, A.Next):
+        return A.Next(kids[0], e.loc)
+    if isinstance(e, A.Temporal):
+        return A.Temporal(e.op, kids[0], e.loc)
+    if isinstance(e, A.Binary):
+        return A.Binary(e.op, kids[0], kids[1], e.loc)
+    if isinstance(e, A.TemporalBinary):
+        return A.TemporalBinary(e.op, kids[0], kids[1], e.loc)
+    if isinstance(e, A.InSet):
+        return A.InSet(kids[0], tuple(kids[1:]), e.loc)
+    return A.InRange(kids[0], kids[1], kids[2], e.loc)
 
 
 def _rewrite_prop(rec: _Recovery, body):

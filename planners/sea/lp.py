@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
@@ -123,6 +124,31 @@ class _Triplets:
 
     def arrays(self):
         return np.concatenate(self.rows), np.concatenate(self.cols), np.concatenate(self.vals)
+
+
+@lru_cache(maxsize=1)
+def _quiet_highs_class(highspy):
+    class QuietHighs(highspy.Highs):
+        """`highspy.Highs` whose banner never reaches the terminal.  highspy's
+        constructor enables its callbacks, and HiGHS writes its banner ("Running
+        HiGHS ...") at that moment, before a caller could set an option; the
+        constructor calls this method, so `log_to_console` is off just before.  The
+        banner then goes to the log alone (there is none), and HiGHS, which writes
+        it once per process, writes it to the terminal for no later solver either
+        (cvxpy's)."""
+
+        def enableCallbacks(self) -> None:
+            self.setOptionValue("log_to_console", False)
+            super().enableCallbacks()
+
+    return QuietHighs
+
+
+def _quiet_highs(highspy):
+    """A HiGHS solver that prints nothing on standard output or error (no banner, no log)."""
+    h = _quiet_highs_class(highspy)()
+    h.setOptionValue("output_flag", False)
+    return h
 
 
 class HighsLP:
@@ -235,8 +261,7 @@ class HighsLP:
         self.cost, self.col_lo, self.col_hi = cost, lo, hi
         self._highspy = highspy
         self._integrality = np.zeros(ncol, dtype=np.int32)      # all continuous
-        self.h = highspy.Highs()
-        self.h.setOptionValue("output_flag", False)
+        self.h: highspy.Highs = _quiet_highs(highspy)
         # measured: from the previous optimal basis, simplex without presolve is faster
         # (compliant Draco, 19 solves: 0.60-0.62 s against 0.75-0.86 s with presolve)
         self.h.setOptionValue("presolve", "off")
@@ -313,6 +338,12 @@ class CvxpyLP:
     def __init__(self, model: DiscreteModel, task: Task, x_init: np.ndarray, u_base: np.ndarray,
                  *, parametric: bool = True) -> None:
         import cvxpy as cp
+        try:
+            import highspy
+        except ImportError:  # pragma: no cover - cvxpy may solve with HiGHS through scipy
+            pass
+        else:
+            _quiet_highs(highspy)  # HiGHS' banner, written once, goes nowhere (QuietHighs)
 
         self._cp, self.model, self.task = cp, model, task
         self.x_init, self.u_base = np.asarray(x_init, float), np.asarray(u_base, float)
