@@ -5,9 +5,10 @@
 Rows: every example in examples/*.gr1, then the HSR work-delivery family for
 growing numbers of positions and backlog resolutions (constants of
 examples/hsr_delivery.gr1 overridden with -D).  The fixpoint is timed twice in
-the same process: specc's default (partitioned transition relation, early
-quantification, recycled X-sets) and a baseline textbook fixpoint (monolithic
-relation, no recycling), with the ratio.  No target is enforced; figures are
+the same process: specc's default engine (partitioned transition relation, early
+quantification, the gr1x techniques of `synth/gr1.py`) and a textbook fixpoint
+(monolithic relation, no X recycling, none of the default's shortcuts), with the
+ratio; `bench/gr1.py` compares the default with the earlier engine ("baseline").  No target is enforced; figures are
 for the closing notes and docs, and anyone can rerun them.
 """
 from __future__ import annotations
@@ -56,7 +57,8 @@ def measure(text: str, name: str, defines: dict, backend: str, repeat: int) -> d
         # from the variable order CUDD found during the first
         other = compile_spec(spec, defines=defines, backend=backend, check_ranges=False)
         t4 = time.perf_counter()
-        base = solve(other, partitioned=False, recycle=False, skip_trivial=False)
+        base = solve(other, engine="baseline", partitioned=False, recycle=False,
+                     skip_trivial=False)
         t5 = time.perf_counter()
         if base.realizable != sol.realizable:
             raise SystemExit(f"{name}: baseline and default fixpoints disagree")

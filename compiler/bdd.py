@@ -32,6 +32,7 @@ class BDDBackend(Protocol):
     def exist(self, names: Collection[str], u: Node) -> Node: ...
     def forall(self, names: Collection[str], u: Node) -> Node: ...
     def and_exists(self, u: Node, v: Node, names: Collection[str]) -> Node: ...
+    def or_forall(self, u: Node, v: Node, names: Collection[str]) -> Node: ...
     def rename(self, u: Node, mapping: Mapping[str, str]) -> Node: ...
     def ite(self, c: Node, t: Node, e: Node) -> Node: ...
     def xor(self, u: Node, v: Node) -> Node: ...
@@ -68,6 +69,10 @@ class _DDBackend:
 
     def and_exists(self, u, v, names):
         return self.exist(names, u & v)
+
+    def or_forall(self, u, v, names):
+        """forall names. (u | v), the dual of `and_exists`."""
+        return self.forall(names, u | v)
 
     def rename(self, u, mapping):
         return self.bdd.let(dict(mapping), u) if mapping else u
@@ -148,6 +153,13 @@ class CuddBackend(_DDBackend):
         if not names:
             return u & v
         return self._cudd.and_exists(u, v, names)
+
+    def or_forall(self, u, v, names):
+        # one Cudd_bddAndAbstract on the complements: the disjunction is never built
+        names = set(names)
+        if not names:
+            return u | v
+        return self._cudd.or_forall(u, v, names)
 
     def group(self, pairs) -> None:
         # keep each current bit next to its primed copy when CUDD reorders

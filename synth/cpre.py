@@ -8,6 +8,10 @@ into clusters of bounded BDD size, and the next-output bits are quantified
 "early quantification" of Burch, Clarke and Long, "Symbolic model checking
 with partitioned transition relations", VLSI 1991).  With one cluster this is
 CUDD's monolithic and-exists, which is what Slugs does.
+
+With `fused` the last step, forall x'. (r | ~rho_e), is one `or_forall`
+(CUDD's and-abstract on the complements) instead of a disjunction built
+and then quantified: the disjunction is a large BDD nothing else needs.
 """
 from __future__ import annotations
 
@@ -17,9 +21,12 @@ __all__ = ["ControllablePre"]
 
 
 class ControllablePre:
-    def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000):
+    def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
+                 fused: bool = True):
         b = self.bdd = game.bdd
         self.rho_e = game.rho_env
+        self.not_rho_e = ~self.rho_e
+        self.fused = fused
         self.xp = game.xp
         yp = set(game.yp)
         if partitioned:
@@ -52,4 +59,6 @@ class ControllablePre:
         r = b.exist(self.early, target)
         for cluster, qvars in self.schedule:
             r = b.and_exists(r, cluster, qvars)
-        return b.forall(self.xp, r | ~self.rho_e)
+        if self.fused:
+            return b.or_forall(r, self.not_rho_e, self.xp)
+        return b.forall(self.xp, r | self.not_rho_e)

@@ -15,24 +15,47 @@ system goal j the increasing Y-sets Y_j[r] and the X-sets X_j[r][i], which is
 what a memoryful strategy needs (rank r toward goal j, and the X-set that holds
 while env goal i is not met).
 
-Options: `partitioned` keeps the system's safety as clusters with early
-quantification (`cpre.py`), `skip_trivial` computes nu X with one cpre when
-the environment goal is `true` (X then does not occur), `recycle` starts each nu X from its value in the previous Z round
-(sound because Z and the Y-iterates only shrink), `early_stop` ends as soon
-as the initial condition fails for the current Z (a superset of the winning
-region, so it fails for the winning region too).
+The engine's techniques are switches of an `Engine` (`ENGINES` names the
+configurations; "default" has all of the fast ones, "baseline" is the engine
+as it was before them, kept so that `bench/gr1.py` can compare the two):
+
+- `partitioned`: the system's safety as clusters with early quantification
+  (`cpre.py`); `fused`: the final forall x' of `cpre` as one `or_forall`.
+- `skip_trivial`: nu X with one cpre when the environment goal is `true`.
+- `lazy_iterates`: keep no iterates while Z is computed; once Z has
+  converged, one more pass with Z fixed computes the Y/X-sets a strategy
+  needs (only when asked, `keep_iterates`).  Kept sets keep their nodes alive,
+  and the whole fixpoint (CUDD reordering above all) slows down with them.
+- `gauss_seidel`: Z := Z & Y_j after each system goal j (not the conjunction
+  of all goals' Y at the end of the round), so goal j+1 already works in the
+  smaller Z.  Sound: the winning region W stays below every iterate (the
+  operators are monotone and Y_j(W) = W), and a round that changes nothing
+  leaves Z a post-fixpoint of the textbook operator, so Z = W.
+- `x_from_z`: start nu X from the current Z, not from TRUE, and keep X (so Y)
+  inside Z: X := Z & cpre(...).  The same argument: at Z = W the textbook
+  X- and Y-sets lie inside W already (Y_j(W) = W), so nothing is lost, and
+  the X-iteration starts much nearer its fixpoint.
+- `recycle` (baseline): start each nu X from its value in the previous Z round
+  (sound because Z and the Y-iterates only shrink); it keeps the previous
+  round's X-sets alive.
+
+`early_stop` ends as soon as the initial condition fails for the current Z
+(a superset of the winning region, so it fails for the winning region too).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 from specc.compiler import Game
+from specc.lang.errors import SpeccUsageError
 
 from .cpre import ControllablePre
 from .initial import DEFAULT_INIT, InitSemantics, check_initial
 
-__all__ = ["Iterates", "Solution", "solve", "cpre"]
+__all__ = ["Iterates", "Solution", "Engine", "ENGINES", "resolve_engine", "solve", "cpre"]
 
 
 @dataclass
@@ -42,6 +65,51 @@ class Iterates:
     z: object
     y: list[list] = field(default_factory=list)
     x: list[list[list]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Engine:
+    """The fixpoint's switches (module docstring); `ENGINES` names the configurations."""
+
+    name: str = "default"
+    partitioned: bool = True
+    fused: bool = True
+    skip_trivial: bool = True
+    lazy_iterates: bool = True
+    gauss_seidel: bool = True
+    x_from_z: bool = True
+    recycle: bool = False
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if f.name != "name" and not isinstance(getattr(self, f.name), bool):
+                raise TypeError(f"Engine.{f.name} must be a bool, not "
+                                f"{getattr(self, f.name)!r}")
+
+
+ENGINES = {
+    "default": Engine(),
+    # the engine before the gr1x techniques (issue 13): iterates kept in every round,
+    # X recycled from the previous round, Jacobi rounds, X from TRUE, forall unfused
+    "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
+                       x_from_z=False, recycle=True),
+}
+
+
+def resolve_engine(spec: Engine | str = "default", **switches: bool | None) -> Engine:
+    """The engine `spec` (an `Engine`, or a name of `ENGINES`) with `switches`
+    (those not None) replaced: the one place engine options are checked."""
+    if isinstance(spec, str):
+        try:
+            spec = ENGINES[spec]
+        except KeyError:
+            raise SpeccUsageError(f"unknown engine {spec!r}; choose one of: "
+                                  + ", ".join(ENGINES)) from None
+    changes: dict[str, Any] = {k: v for k, v in switches.items() if v is not None}
+    unknown = set(changes) - {f.name for f in dataclasses.fields(Engine)} - {"name"}
+    if unknown:
+        raise TypeError(f"unknown engine switch(es): {', '.join(sorted(unknown))}")
+    return dataclasses.replace(spec, **changes) if changes else spec
 
 
 @dataclass
@@ -55,6 +123,7 @@ class Solution:
     z_rounds: int
     time_s: float
     stats: dict = field(default_factory=dict)
+    engine: Engine = field(default_factory=Engine)  # the configuration that solved it
 
 
 def cpre(game: Game, target, *, rho_e=None, rho_s=None):
@@ -66,91 +135,137 @@ def cpre(game: Game, target, *, rho_e=None, rho_s=None):
     return b.forall(game.xp, ex | ~rho_e)
 
 
-def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT, recycle: bool = True,
-          early_stop: bool = False, keep_iterates: bool = True, partitioned: bool = True,
-          skip_trivial: bool = True) -> Solution:
-    """Decide realizability; return the winning region and the kept iterates.
+def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT,
+          engine: Engine | str = "default", early_stop: bool = False,
+          keep_iterates: bool = True, recycle: bool | None = None,
+          partitioned: bool | None = None, skip_trivial: bool | None = None) -> Solution:
+    """Decide realizability; return the winning region and (`keep_iterates`) the
+    iterates of the final Z.
 
     `init` is the initial-condition reading (`InitSemantics`, or its name or an
-    alias: this is where the API parses it)."""
+    alias: this is where the API parses it); `engine` the configuration
+    (`ENGINES`), whose switches `recycle`, `partitioned`, `skip_trivial` override."""
     t0 = time.perf_counter()
     sem = InitSemantics.parse(init)
-    b = game.bdd
-    dom = game.dom
-    prime = game.prime
-    je = [u for _n, u in game.env_justice]
-    js = [u for _n, u in game.sys_justice]
-    not_je = [~u for u in je]
-
-    pre = ControllablePre(game, partitioned=partitioned)
-
-    z = dom
-    old_x: dict[tuple[int, int, int], object] = {}
+    eng = resolve_engine(engine, recycle=recycle, partitioned=partitioned,
+                         skip_trivial=skip_trivial)
+    run = _Run(game, eng)
+    z = game.dom
     rounds = 0
-    cpre_calls = 0
     iterates = None
     stopped = False
     while True:
         rounds += 1
-        z_next = prime(z)
-        z_new = dom
+        z_start = z
+        z_next = game.prime(z)
+        z_new = game.dom
         it = Iterates(z)
+        keep = keep_iterates and not eng.lazy_iterates
         new_x: dict[tuple[int, int, int], object] = {}
-        for j, goal in enumerate(js):
-            reach_goal = goal & z_next  # J^s_j & Z'
-            y = b.false
-            ys, xs = [], []
-            r = 0
-            while True:
-                start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
-                y_new = y
-                xs_r = []
-                for i, nj in enumerate(not_je):
-                    key = (j, r, i)
-                    x = b.true
-                    if recycle and old_x:
-                        # nu X from its value in the previous round (same j, r, i, or the
-                        # last r reached then): a post-fixpoint above the new one
-                        prev = old_x.get(key)
-                        if prev is None:
-                            prev = old_x.get(_last_key(old_x, j, i))
-                        if prev is not None:
-                            x = prev
-                    if skip_trivial and nj == b.false:
-                        # no env goal (J^e_i = true): X does not occur, nu X is one cpre
-                        x = pre(start) & dom
-                        cpre_calls += 1
-                    while not (skip_trivial and nj == b.false):
-                        # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
-                        x_new = pre(start | (nj & prime(x))) & dom
-                        cpre_calls += 1
-                        if x_new == x:
-                            break
-                        x = x_new
-                    new_x[key] = x
-                    xs_r.append(x)
-                    y_new = y_new | x
-                if y_new == y:
-                    break
-                y = y_new
-                ys.append(y)
-                xs.append(xs_r)
-                r += 1
-            z_new &= y
-            if keep_iterates:
+        for j, goal in enumerate(run.js):
+            if eng.gauss_seidel and j:
+                z_next = game.prime(z)  # Z already shrunk by the goals before j
+            y, ys, xs = run.goal(j, goal & z_next, z, keep, new_x)
+            if eng.gauss_seidel:
+                z = y if eng.x_from_z else z & y  # Y inside Z already with x_from_z
+            else:
+                z_new &= y
+            if keep:
                 it.y.append(ys)
                 it.x.append(xs)
-        old_x = new_x
-        if z_new == z:
-            iterates = it if keep_iterates else None
+        run.old_x = new_x
+        if not eng.gauss_seidel:
+            z = z_new
+        if z == z_start:
+            if keep:
+                iterates = it
             break
-        z = z_new
         if early_stop and not check_initial(game, z, sem)[0]:
             stopped = True
             break
     ok, witness = check_initial(game, z, sem)
+    if keep_iterates and eng.lazy_iterates and ok and not stopped:
+        iterates = run.iterates(z)  # a strategy's sets, for the final Z only
     return Solution(ok, z, sem, iterates, not stopped, None if ok else witness, rounds,
-                    time.perf_counter() - t0, {"cpre_calls": cpre_calls, "clusters": pre.clusters})
+                    time.perf_counter() - t0,
+                    {"cpre_calls": run.cpre_calls, "clusters": run.pre.clusters,
+                     "engine": eng.name}, eng)
+
+
+class _Run:
+    """One solve's state: the cpre, the goals, the recycled X-sets, the cpre count."""
+
+    def __init__(self, game: Game, eng: Engine):
+        self.game, self.eng = game, eng
+        self.pre = ControllablePre(game, partitioned=eng.partitioned, fused=eng.fused)
+        self.js = [u for _n, u in game.sys_justice]
+        self.not_je = [~u for _n, u in game.env_justice]
+        self.old_x: dict[tuple[int, int, int], object] = {}
+        self.cpre_calls = 0
+
+    def goal(self, j: int, reach_goal, z, keep: bool, new_x: dict):
+        r"""mu Y. \/_i nu X. cpre( (J^s_j & Z') | Y' | (!J^e_i & X') ) for a fixed Z;
+        with `keep`, the Y-iterates and X-sets too (`Iterates`)."""
+        game, eng, pre = self.game, self.eng, self.pre
+        b = game.bdd
+        prime = game.prime
+        # X is kept inside Z (x_from_z) or inside the domain
+        within = z if eng.x_from_z else game.dom
+        y = b.false
+        ys: list = []
+        xs: list = []
+        r = 0
+        while True:
+            start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
+            y_new = y
+            xs_r = []
+            for i, nj in enumerate(self.not_je):
+                key = (j, r, i)
+                x = z if eng.x_from_z else b.true
+                if eng.recycle and self.old_x:
+                    # nu X from its value in the previous round (same j, r, i, or the
+                    # last r reached then): a post-fixpoint above the new one
+                    prev = self.old_x.get(key)
+                    if prev is None:
+                        prev = self.old_x.get(_last_key(self.old_x, j, i))
+                    if prev is not None:
+                        x = prev & z if eng.x_from_z else prev
+                if eng.skip_trivial and nj == b.false:
+                    # no env goal (J^e_i = true): X does not occur, nu X is one cpre
+                    x = pre(start) & within
+                    self.cpre_calls += 1
+                else:
+                    while True:
+                        # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
+                        x_new = pre(start | (nj & prime(x))) & within
+                        self.cpre_calls += 1
+                        if x_new == x:
+                            break
+                        x = x_new
+                if eng.recycle:
+                    new_x[key] = x
+                if keep:
+                    xs_r.append(x)
+                y_new = y_new | x
+            if y_new == y:
+                break
+            y = y_new
+            if keep:
+                ys.append(y)
+                xs.append(xs_r)
+            r += 1
+        return y, ys, xs
+
+    def iterates(self, z) -> Iterates:
+        """The Y-iterates and X-sets of every goal for the final Z (computed once)."""
+        it = Iterates(z)
+        z_next = self.game.prime(z)
+        self.old_x = {}  # recycled sets come from other Z: none here
+        for j, goal in enumerate(self.js):
+            _y, ys, xs = self.goal(j, goal & z_next, z, True, {})
+            it.y.append(ys)
+            it.x.append(xs)
+        return it
 
 
 def _last_key(old_x: dict, j: int, i: int):

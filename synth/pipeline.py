@@ -26,7 +26,7 @@ from typing import Mapping
 from specc.compiler import BDDBackend, Game, compile_spec
 from specc.lang.formats import format_for, parse_as, read_source
 
-from .gr1 import Solution, solve
+from .gr1 import Engine, Solution, solve
 from .initial import DEFAULT_INIT, InitSemantics
 from .strategy import SymbolicStrategy, extract
 from .verify import check
@@ -50,11 +50,13 @@ class Pipeline:
     strategy: SymbolicStrategy | None = None
     verification: Verification | None = None
 
-    def solve(self, *, early_stop: bool = False, keep_iterates: bool = True) -> Solution:
-        """The fixpoint under `init` (`gr1.solve`); timed as "fixpoint"."""
+    def solve(self, *, early_stop: bool = False, keep_iterates: bool = True,
+              engine: Engine | str = "default") -> Solution:
+        """The fixpoint under `init` (`gr1.solve`, with the configuration `engine`,
+        `gr1.ENGINES`); timed as "fixpoint"."""
         t = time.perf_counter()
         self.solution = solve(self.game, init=self.init, early_stop=early_stop,
-                              keep_iterates=keep_iterates)
+                              keep_iterates=keep_iterates, engine=engine)
         self.timings["fixpoint"] = time.perf_counter() - t
         return self.solution
 

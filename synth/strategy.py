@@ -179,6 +179,7 @@ def extract(game: Game, solution: Solution | None = None, *, seed: int = 0) -> S
     """Build the deterministic symbolic strategy of a realizable game."""
     if solution is None or solution.iterates is None or not solution.complete:
         solution = solve(game, init=solution.init_semantics if solution else DEFAULT_INIT,
+                         engine=solution.engine if solution else "default",
                          early_stop=False, keep_iterates=True)
     if not solution.realizable:
         raise ValueError("the game is unrealizable: there is no strategy to extract")

@@ -32,6 +32,11 @@ def test_quantifiers_and_rename(bdd):
     assert bdd.forall(["x"], x | y) == y
     assert bdd.and_exists(x, x & y, ["x"]) == y
     assert bdd.and_exists(x, y, []) == (x & y)
+    # the fused dual: forall x. (x | y) is y; forall x'. (~x' | (x & y)) is x & y
+    assert bdd.or_forall(x, y, ["x"]) == y
+    assert bdd.or_forall(~xp, x & y, ["x'"]) == (x & y)
+    assert bdd.or_forall(x, y, []) == (x | y)
+    assert bdd.or_forall(x & y, ~y, ["x", "y"]) == bdd.false
     assert bdd.rename(x & y, {"x": "x'"}) == (xp & y)
     assert bdd.support(x & y) == {"x", "y"}
 

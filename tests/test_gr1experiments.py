@@ -45,3 +45,24 @@ def test_gr1experiments_instance_is_realizable(path, capsys):
     out = json.loads(cap.out.strip().splitlines()[-1])
     assert code == 0 and out["realizable"], cap.err
     assert out["format"] == "slugsin" and out["vacuous"] is None
+
+
+@pytest.mark.parametrize("name", sorted(SMALL))
+def test_baseline_engine_agrees(name, capsys):
+    """`--engine baseline` (the engine before the gr1x techniques, for bench/gr1.py)
+    reaches the same verdict and summary on the small instances."""
+    from specc.synth.gr1 import ENGINES
+    from specc.cli import _build_parser
+    action = next(a for a in _build_parser()._subparsers._group_actions[0].choices["check"]
+                  ._actions if a.dest == "engine")
+    assert tuple(action.choices) == tuple(ENGINES)
+    path = next(GR1X.glob(f"*/{name}.slugsin"))
+    outs = []
+    for engine in ENGINES:
+        code = main(["check", str(path), "--json", "--no-deadlock-check", "--engine", engine])
+        outs.append((code, json.loads(capsys.readouterr().out.strip().splitlines()[-1])))
+    (c1, o1), (c2, o2) = outs
+    assert c1 == c2 == 0 and o1["realizable"] and o2["realizable"]
+    # the rounds of Z differ (the default updates Z after each goal), not the answer
+    same = lambda o: {k: v for k, v in o.items() if k not in ("time_s", "timings_s", "z_rounds")}  # noqa: E731
+    assert same(o1) == same(o2)

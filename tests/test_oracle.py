@@ -21,12 +21,16 @@ import specgen
 from specc.compiler import BACKENDS, build_game, classify, elaborate, ir
 from specc.lang import parse
 from specc.synth import SEMANTICS, solve
+from specc.synth.gr1 import Engine
 
 # hypothesis draws some specs twice; this many examples give >= 300 distinct ones
 EXAMPLES = 400
 MIN_DISTINCT = 300
 # solver options that must not change the winning region
-VARIANTS = ({"recycle": False}, {"partitioned": False}, {"keep_iterates": False})
+VARIANTS = ({"recycle": True}, {"partitioned": False}, {"keep_iterates": False},
+            {"engine": "baseline"}, {"engine": "baseline", "recycle": False},
+            *({"engine": Engine(**{switch: False})}
+              for switch in ("fused", "lazy_iterates", "gauss_seidel", "x_from_z")))
 
 assert tuple(oracle.SEMANTICS) == tuple(SEMANTICS)
 
@@ -437,3 +441,39 @@ def test_parity_game_single_goals_are_buchi():
             entered.add(p)
             assert p == (2 if y else 1 if x else 0), v
     assert entered == {0, 1, 2}
+
+
+def test_engines_keep_the_same_iterates():
+    """The final Z's Y/X-sets, recomputed once by the default engine (`lazy_iterates`,
+    X inside Z), are those the baseline keeps while it computes Z (at the winning
+    region the textbook sets lie inside it), and a strategy extracted from them
+    verifies."""
+    from specc.synth.strategy import extract
+    from specc.synth.verify import check
+    compared = 0
+    for text in _sample(150):
+        game = build_game(gr1_of(text), backend="cudd")
+        new = solve(game)
+        old = solve(game, engine="baseline")
+        assert new.winning == old.winning and new.realizable == old.realizable, text
+        if not new.realizable:
+            assert new.iterates is None, text
+            continue
+        assert new.iterates.y == old.iterates.y, text
+        assert new.iterates.x == old.iterates.x, text
+        check(extract(game, new))
+        compared += 1
+    assert compared >= 30, compared
+
+
+def test_engine_options_are_checked_in_one_place():
+    from specc.lang import SpeccUsageError
+    from specc.synth.gr1 import ENGINES, resolve_engine
+    assert resolve_engine("baseline") is ENGINES["baseline"]
+    assert resolve_engine("default", recycle=True, fused=None).recycle
+    with pytest.raises(SpeccUsageError, match="unknown engine 'fast'; choose one of: default"):
+        resolve_engine("fast")
+    with pytest.raises(TypeError, match="unknown engine switch"):
+        resolve_engine("default", turbo=True)
+    with pytest.raises(TypeError, match="must be a bool"):
+        Engine(fused="yes")  # type: ignore[arg-type]
