@@ -1,12 +1,16 @@
 """Time `specc check` on every corpus file, beside Slugs' recorded times, and print a table.
 
-    python bench/corpus.py [--timeout S] [--only REGEX] [--families slugs,synt15,genbuf,jcss12]
+    python bench/corpus.py [--timeout S] [--only REGEX]
+                           [--families slugs,synt15,genbuf,jcss12,spectra]
                            [--init forall-exists] [--json FILE]
 
 Rows: every spec of `tests/corpus/slugs/verdicts.tsv` (Slugs' time: its
 `slugs_check_s` column, the wall time of `slugs FILE`; the structured compiler's
 time is not in it) and every instance of `tests/corpus/gr1experiments/`
-(Slugs' times: the table of its README, where it has one).  Each file is checked
+(Slugs' times: the table of its README, where it has one), and, in the spectra
+family, every spec of `tests/corpus/spectra/verdicts.tsv` (no reference time: the
+"Slugs" column shows the verdict the corpus states, `real`/`unreal`, and a row
+whose verdict differs is marked `!`).  Each file is checked
 in a fresh process (`python -m specc check FILE --json`: a fresh BDD manager, and a
 timeout), and the phases specc reports are shown: parse (the importer), compile
 (elaboration, classification, bit-blasting to BDDs), fixpoint (the GR(1) game),
@@ -29,7 +33,9 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SLUGS = ROOT / "tests" / "corpus" / "slugs"
 GR1X = ROOT / "tests" / "corpus" / "gr1experiments"
-FAMILIES = ("slugs", "synt15", "genbuf", "jcss12")
+SPECTRA = ROOT / "tests" / "corpus" / "spectra"
+FAMILIES = ("slugs", "synt15", "genbuf", "jcss12", "spectra")
+_SHORT = {"realizable": "real", "unrealizable": "unreal"}
 
 
 def slugs_rows() -> list[dict]:
@@ -72,11 +78,23 @@ def readme_times() -> dict[str, float]:
     return out
 
 
+def spectra_rows() -> list[dict]:
+    """The SYNTECH specs with their stated verdicts (the parametric AMBA has none)."""
+    out = []
+    with (SPECTRA / "verdicts.tsv").open(newline="", encoding="utf-8") as f:
+        for r in csv.reader(f, delimiter="\t"):
+            if len(r) < 2 or r[1] not in _SHORT:
+                continue
+            out.append({"family": "spectra", "name": r[0], "path": SPECTRA / r[0], "fmt": None,
+                        "slugs_s": None, "slugs_verdict": r[1], "note": ""})
+    return out
+
+
 def gr1x_rows(families) -> list[dict]:
     times = readme_times()
     out = []
     for fam in families:
-        if fam == "slugs":
+        if fam in ("slugs", "spectra"):
             continue
         files = sorted((GR1X / fam).glob("*.slugsin"),
                        key=lambda p: int(re.search(r"_(\d+)\.", p.name).group(1)))
@@ -160,7 +178,8 @@ def main(argv=None) -> int:
                     "elaboration and bit-blasting, cpre calls, CUDD's reordering and peak nodes")
     args = ap.parse_args(argv)
     fams = [f.strip() for f in args.families.split(",") if f.strip()]
-    rows = (slugs_rows() if "slugs" in fams else []) + gr1x_rows(fams)
+    rows = (slugs_rows() if "slugs" in fams else []) + gr1x_rows(fams) + (
+        spectra_rows() if "spectra" in fams else [])
     if args.only:
         rows = [r for r in rows if re.search(args.only, r["name"])]
     width = max([len(r["name"]) for r in rows] + [20])
@@ -180,13 +199,18 @@ def main(argv=None) -> int:
         ratio = (res["total"] / r["slugs_s"]) if r["slugs_s"] and res["status"] in (
             "real", "unreal") else None
         verdict = res["status"] + ("*" if res.get("vacuous") else "")
+        if r["family"] == "spectra" and res["status"] in ("real", "unreal") and \
+                res["status"] != _SHORT[r["slugs_verdict"]]:
+            verdict += "!"  # disagrees with the verdict the corpus states
         print(f"{r['name']:<{width}} {res.get('bits', '-'):>7} {verdict:>8} "
               f"{res.get('rounds', '-'):>3} {_f(res.get('parse'))} {_f(res.get('compile'))} "
               f"{_f(res.get('fixpoint'), 9)} {_f(res.get('total'))} {_f(res['wall'])} "
-              f"{_f(r['slugs_s'])} {_f(ratio, 8, 1)}" + (f"  {r['note']}" if r["note"] else ""))
+              + (f"{_SHORT[r['slugs_verdict']]:>8} {'':>8}" if r["family"] == "spectra" else
+                 f"{_f(r['slugs_s'])} {_f(ratio, 8, 1)}")
+              + (f"  {r['note']}" if r["note"] else ""))
         sys.stdout.flush()
     print("\n(* realizable only vacuously, or with dead initial states: see the warning of "
-          "`specc check`)")
+          "`specc check`; ! not the verdict the corpus states)")
     late = [r for r in done if r["status"] == "timeout"]
     if late:
         print(f"\ntimed out after {args.timeout:g} s: " + ", ".join(r["name"] for r in late))

@@ -5,7 +5,7 @@
     specc synth FILE --emit python|c|json|dot|svg|png [-o OUT] [--form explicit|symbolic|auto]
                 [--picture auto|full|summary] [--seed N] [--no-minimize] [--prefix NAME]
                 [--from ...] [-D ...] [--init ...] [--backend ...]
-    specc convert FILE --to gr1|slugsin|structuredslugs [-o OUT] [--from ...] [-D ...]
+    specc convert FILE --to gr1|slugsin|structuredslugs|spectra [-o OUT] [--from ...] [-D ...]
 
 Exit status: 0 realizable (for `synth`: the controller was written; for `convert`:
 the file was written), 1 unrealizable
@@ -43,7 +43,7 @@ EMITS = {"python": "a Python module", "c": "a C99 header and source",
          "svg": "the machine drawn as SVG", "png": "the machine drawn as PNG"}
 TABLES = ("json", "dot", "svg", "png")  # the emits made from the explicit machine
 PICTURES = ("auto", "full", "summary")
-CONVERT_TO = ("gr1", "slugsin", "structuredslugs")
+CONVERT_TO = ("gr1", "slugsin", "structuredslugs", "spectra")
 
 # Subcommands defined in modules of their own: each has `add_parser(sub,
 # common_options, parser_class)` (registers its parser, `set_defaults(run=...)`)
@@ -80,6 +80,9 @@ def _build_parser() -> argparse.ArgumentParser:
     c.add_argument("--no-deadlock-check", dest="deadlock_check", action="store_false",
                    help="skip the second fixpoint that asks whether the system wins only by "
                    "leaving the environment without a legal move")
+    c.add_argument("--engine", default="default", choices=("default", "baseline"),
+                   help="the fixpoint's configuration: default, or baseline (the engine "
+                   "before the gr1x techniques, for benchmarks: bench/gr1.py)")
     from specc.codegen import AUTO_LIMIT, AUTO_TRANSITIONS
     s = sub.add_parser("synth", help="build, verify and emit a controller ("
                        + ", ".join(EMITS) + ")",
@@ -109,7 +112,7 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--prefix", default="ctrl", metavar="NAME",
                    help="c: the prefix of the C API (default ctrl: ctrl_reset, ctrl_step, ...)")
     v = sub.add_parser("convert", help="write a spec in another format (gr1, slugsin, "
-                       "structuredslugs)",
+                       "structuredslugs, spectra)",
                        **examples("specc convert delivery.structuredslugs --to gr1 "
                                   "-o delivery.gr1",
                                   "specc convert examples/arbiter.gr1 --to slugsin -D N=5 "
@@ -120,8 +123,8 @@ def _build_parser() -> argparse.ArgumentParser:
     v.add_argument("--to", dest="to", required=True, choices=CONVERT_TO, metavar="FORMAT",
                    help="output format: " + ", ".join(CONVERT_TO))
     v.add_argument("-D", dest="defines", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a `const` of the spec (repeatable; --to slugsin and "
-                   "structuredslugs write the spec for these values)")
+                   help="override a `const` of the spec (repeatable; --to slugsin, "
+                   "structuredslugs and spectra write the spec for these values)")
     v.add_argument("-o", dest="out", default=None, metavar="OUT",
                    help="output file (default: standard output)")
     for name in _COMMAND_MODULES:
@@ -185,7 +188,8 @@ def _load(args) -> pipeline.Pipeline:
 def _check(args) -> int:
     p = _load(args)
     sem, game, timings = p.init, p.game, p.timings
-    sol = p.solve(early_stop=True)
+    # check extracts no strategy: no iterates are kept (nor, by default, computed)
+    sol = p.solve(early_stop=True, keep_iterates=False, engine=args.engine)
     t3 = time.perf_counter()
     vac = vacuity.check(game, sol)  # initial states where the environment cannot move
     if vac is not None:
@@ -441,11 +445,13 @@ def _write(files) -> list[str]:
 
 
 def _convert(args) -> int:
-    """`specc convert`: Slugs' formats to readable .gr1, any spec to Slugs' formats."""
+    """`specc convert`: Slugs' and Spectra's formats to readable .gr1, any spec to Slugs'
+    formats or Spectra."""
     import hashlib
 
     from specc.compiler import classify, elaborate
     from specc.compiler.export_slugs import to_slugsin, to_structuredslugs
+    from specc.compiler.export_spectra import to_spectra
     from specc.lang.printer import format_spec
     from specc.lang.slugs.to_gr1 import to_gr1
 
@@ -453,13 +459,21 @@ def _convert(args) -> int:
     text, name, fmt = read_source(args.file, args.fmt)
     if args.to == "gr1":
         if defines:
-            raise SpeccUsageError("-D applies to --to slugsin and structuredslugs (a .gr1 "
-                                  "result keeps the constants)")
+            raise SpeccUsageError("-D applies to --to slugsin, structuredslugs and spectra "
+                                  "(a .gr1 result keeps the constants)")
         digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
         base = name.replace("\\", "/").rsplit("/", 1)[-1]
         header = [f"converted by specc {__version__} from {base} ({fmt}; sha256 {digest})"]
         if fmt == "gr1":
             out = format_spec(parse_as(fmt, text, name), header=header)
+        elif fmt == "spectra":
+            from specc.lang.spectra import comment_notes, gr1_spec
+            spec = gr1_spec(parse_as(fmt, text, name))
+            header.append("the meaning is Spectra's, as specc reads it (docs/formats.md); "
+                          "check it with `specc check` (default --init forall-exists, as "
+                          "Spectra)")
+            notes, footer = comment_notes(spec, text)
+            out = format_spec(spec, header=header, notes=notes, footer=footer)
         else:
             header.append("the meaning is Slugs' (docs/formats.md); check it with "
                           "`specc check` (default --init forall-exists, as Slugs)")
@@ -468,7 +482,8 @@ def _convert(args) -> int:
         gr1 = classify(elaborate(parse_as(fmt, text, name), defines))
         for w in gr1.warnings:
             print(w.render(text), file=sys.stderr)
-        out = to_slugsin(gr1) if args.to == "slugsin" else to_structuredslugs(gr1)
+        out = {"slugsin": to_slugsin, "structuredslugs": to_structuredslugs,
+               "spectra": to_spectra}[args.to](gr1)
     _write([(_out(args), out)])
     if args.out not in (None, "-"):
         print(f"wrote     {args.out} ({args.to})", file=sys.stderr)

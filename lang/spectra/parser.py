@@ -159,6 +159,7 @@ class Tok:
     col: int
     end_line: int
     end_col: int
+    escaped: bool = False  # written `^name`: a name even if it is a keyword
 
 
 _TOKEN = re.compile(r"""
@@ -207,9 +208,10 @@ def _tokenize(text: str, file: str) -> list[Tok]:
         if kind in ("ws", "comment"):
             continue
         assert kind is not None
-        if kind == "id" and s.startswith("^"):
+        escaped = kind == "id" and s.startswith("^")
+        if escaped:
             s = s[1:]
-        toks.append(Tok(kind, s, start_line, col, line, pos - line_start + 1))
+        toks.append(Tok(kind, s, start_line, col, line, pos - line_start + 1, escaped))
     toks.append(Tok("eof", "", line, pos - line_start + 1, line, pos - line_start + 1))
     return toks
 
@@ -233,7 +235,7 @@ class _Parser:
 
     def at(self, *texts: str) -> bool:
         t = self.tok
-        return t.kind in ("id", "op") and t.text in texts
+        return t.kind in ("id", "op") and t.text in texts and not t.escaped
 
     def advance(self) -> Tok:
         t = self.tok
@@ -264,7 +266,7 @@ class _Parser:
 
     def ident(self, what: str = "a name") -> Tok:
         t = self.tok
-        if t.kind != "id" or t.text in _RESERVED:
+        if t.kind != "id" or t.text in _RESERVED and not t.escaped:
             found = "the end of the file" if t.kind == "eof" else repr(t.text)
             raise self.error(f"expected {what}, found {found}")
         return self.advance()
@@ -531,7 +533,7 @@ class _Parser:
             raise self.unsupported("the trigger `trig` (regular expressions)",
                                    "specc has no translation of Spectra's triggers", t)
         temporal = "ini"
-        if t.kind == "id" and t.text in _TEMPORAL:
+        if t.kind == "id" and t.text in _TEMPORAL and not t.escaped:
             temporal = _TEMPORAL[t.text]
             self.advance()
         body = self.expr()
@@ -607,7 +609,7 @@ class _Parser:
     def _chain(self, sub, ops: dict):
         start = self.tok
         left = sub()
-        while self.tok.kind in ("op", "id") and self.tok.text in ops:
+        while self.tok.kind in ("op", "id") and self.tok.text in ops and not self.tok.escaped:
             op = ops[self.advance().text]
             right = sub()
             left = A.Binary(op, left, right, self.span(start))
@@ -649,7 +651,7 @@ class _Parser:
     def past_binary(self):
         start = self.tok
         left = self.past_unary()
-        while self.tok.kind == "id" and self.tok.text in _PAST_BINARY:
+        while self.tok.kind == "id" and self.tok.text in _PAST_BINARY and not self.tok.escaped:
             op = _PAST_BINARY[self.advance().text]
             right = self.past_unary()
             left = Past(op, (left, right), self.span(start))
@@ -657,7 +659,7 @@ class _Parser:
 
     def past_unary(self):
         t = self.tok
-        if t.kind == "id" and t.text in _PAST_UNARY:
+        if t.kind == "id" and t.text in _PAST_UNARY and not t.escaped:
             self.advance()
             e = self.past_unary()
             return Past(_PAST_UNARY[t.text], (e,), self.span(t))
@@ -668,7 +670,7 @@ class _Parser:
         if t.kind == "int":
             self.advance()
             return A.Num(int(t.text), self.loc(t))
-        if t.kind == "id" and t.text in ("TRUE", "true", "FALSE", "false"):
+        if t.kind == "id" and t.text in ("TRUE", "true", "FALSE", "false") and not t.escaped:
             self.advance()
             return A.BoolLit(t.text.lower() == "true", self.loc(t))
         if self.at("("):
