@@ -96,7 +96,7 @@ def verify_machine(game: Game, machine: Machine, *,
     starts = [n for n in initial if _holds(b, te, cur[n])]
 
     # (a) initial states
-    checks["initial"] = _initial_explicit(game, machine, cur, starts, sem, state)
+    checks["initial"] = _initial_explicit(game, cur, starts, sem, state)
 
     # the closed loop: the legal steps from the reachable nodes and their labels.
     # A label is the value of a BDD on a step; it depends only on the bits the BDD
@@ -211,7 +211,7 @@ def verify_machine(game: Game, machine: Machine, *,
     return Verification("explicit machine", sem, {n: checks[n] for n in CHECKS}, stats)
 
 
-def _initial_explicit(game, machine, cur, starts, sem, state) -> CheckResult:
+def _initial_explicit(game, cur, starts, sem, state) -> CheckResult:
     b = game.bdd
     ts = game.sys_init
     good = b.false  # over x, y
