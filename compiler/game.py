@@ -17,7 +17,7 @@ from specc.lang import ast as A
 from specc.lang import parse
 from specc.lang.errors import Diagnostic
 
-from . import lint
+from . import lint, monitor_complete
 from .bdd import BDDBackend, Node, make_backend
 from .bitblast import Blaster
 from .elaborate import elaborate
@@ -217,6 +217,8 @@ def compile_spec(spec: A.Spec, *, defines: dict[str, int] | None = None,
     t2 = time.perf_counter()
     game.warnings += (lint.constant_constraints(game, imported=lint.is_imported(spec))
                       + lint.unused_names(spec, model))
+    if spec.monitors:  # Spectra's monitors: each must have a value in every state
+        game.warnings += monitor_complete.incomplete_monitors(game, spec.monitors)
     game.timings["lint"] = time.perf_counter() - t2
     return game
 

@@ -266,3 +266,7 @@ class Spec:
     items: tuple[Item, ...]
     file: str = "<input>"
     source: str = field(default="", compare=False, repr=False)
+    # Spectra's monitors, (variable name, span of the `monitor` block): the importer
+    # writes them as `sys` variables and guarantees, and the compiler checks that
+    # each is complete, as Spectra does (compiler/monitor_complete.py)
+    monitors: tuple[tuple[str, Location], ...] = field(default=(), compare=False, repr=False)

@@ -383,6 +383,21 @@ output (`assume always (light -> !button')`) together with a guarantee that
 keeps that output so (`guarantee always light`).  The headline names a minimal
 set of guarantees that, with all assumptions, leave no such play: weaken one of
 them, or the assumption that reads the output."""),
+    ("W027", "a Spectra monitor without a value in some state", """
+A Spectra `monitor` is meant to compute its variable from the play, so its
+constraints should leave it a value in every state the play may reach
+(SpectraSynthesizer has the same completeness check).  specc reads a monitor as
+Spectra's synthesizer does, a system variable whose constraints are guarantees,
+so where the monitor has no value the system is blamed: it must keep the play
+out of there, and the spec may be unrealizable for that reason alone.  Reported:
+an initial state the rest of the spec allows without an initial value of the
+monitor, and a state the rest of the spec allows in which the monitor's
+constraints contradict each other; the headline shows such a state over the
+fewest variables.  Typical causes: `<->` where `->` was meant (`G floor1 <->
+current = 1` leaves `current` no value between floors), or two cases that can
+hold at once (`G req -> next(w)` and `G ack -> next(!w)` when `req & ack`).
+Give the monitor a value in every case, or make it an `aux` variable if it is
+meant to be chosen."""),
     # -- names never used (compiler/lint.py) ------------------------------------------
     ("W024", "a variable declared but never read", """
 No property reads the variable (a define or a transition system counts where a

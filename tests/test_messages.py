@@ -208,7 +208,7 @@ HEADLINE_CASES = [
     (SP, "module M\nsys boolean s;\ngar trig [s] |=> [s];\n", "`trig`"),
     (SP, "module M\nsys boolean s;\nregexp r := [s];\n", "`regexp`"),
     (SP, "module M\nsys boolean s;\ngar regexp([s]);\n", "`regexp(...)`"),
-    (SP, "module M\ncounter c(0..3) { c = 0; inc: true; }\n", "counter `c`"),
+    (SP, "module M\ncounter c(0..3) { c = 0; inc: true; inc: false; }\n", "two `inc:`"),
     (SP, "module M\nsys boolean[2] a;\ngar a.all;\n", "aggregate `.all`"),
     (SP, "module M\ndefine d[2] := {true, false};\n", "array define"),
     (SP, "module M\nsys {1, 2} s;\n", "a number as an enumeration value"),

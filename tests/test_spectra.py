@@ -62,10 +62,22 @@ FAST = {
     "SYNTECH15/ColorSortLTLTAG_788_ColorSort.spectra",
     "SYNTECH15/unrealizable/ColorSortLTLUnrealizable1_790_ColorSort_unrealizable.spectra",
 }
-# disagreements found and not yet resolved: Spectra's integer arithmetic leaves the
-# declared range differently from specc's exact arithmetic (docs/formats.md)
+# a stated verdict the spec's own text contradicts: its monitor `currentFloor`
+# (`G floor1 <-> currentFloor = 1`, ...) has no value between floors, so the lift may
+# never leave floor 0 and cannot answer a call (W027; the test below shows that the
+# same spec with `->` for `<->` gets the stated verdict)
 DISAGREE = {"SYNTECH17/all_realizable/Elevator_cmp_Elevator_54.spectra":
-            "`next(m) = m + d - 1` at the ends of Int(0..15)"}
+            "its monitor `currentFloor` has no value between floors (W027)"}
+# the files whose monitors have no value somewhere the rest of the spec allows (W027)
+INCOMPLETE_MONITORS = {
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_158.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_160.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_221.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_54.spectra",
+    "SYNTECH17/all_unrealizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_143.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_58.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_59.spectra",
+}
 
 
 def _read(path):
@@ -122,6 +134,91 @@ def _params():
 def test_verdict_agrees_with_spectra(path, verdict):
     sol = solve(compile_spec(_read(path)), init="forall-exists")
     assert ("realizable" if sol.realizable else "unrealizable") == verdict
+
+
+def _w027(path):
+    return [w for w in compile_spec(_read(path)).warnings if w.code == "W027"]
+
+
+def test_elevator_54_is_unrealizable_because_of_its_monitor():
+    path = "SYNTECH17/all_realizable/Elevator_cmp_Elevator_54.spectra"
+    (w,) = _w027(path)
+    assert w.message == ("no value of the monitor `currentFloor` satisfies its constraints "
+                         "when aboveTheGround=8") and w.loc.line == 76
+    text = (SPECTRA / path).read_text()
+    fixed = text.replace("G floor0<->(currentFloor=0);", "G floor0->(currentFloor=0);")
+    for k in (1, 2, 3):
+        fixed = fixed.replace(f"G floor{k}<->(currentFloor={k});",
+                              f"G floor{k}->(currentFloor={k});")
+    assert fixed.count("->(currentFloor=") == 4
+    spec = parse_spectra(fixed, str(SPECTRA / path))
+    game = compile_spec(spec)
+    assert not [w for w in game.warnings if w.code == "W027"]
+    assert solve(game, init="forall-exists").realizable
+
+
+@pytest.mark.parametrize("path", [
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_221.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_58.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_42.spectra",
+], ids=lambda p: p.split("/")[-1])
+def test_incomplete_monitors_in_the_corpus(path):
+    assert bool(_w027(path)) is (path in INCOMPLETE_MONITORS)
+
+
+@pytest.mark.slow
+def test_incomplete_monitors_over_the_whole_corpus():
+    found = set()
+    for path, _v in ALL_ROWS:
+        if path not in UNSUPPORTED and path not in INVALID and \
+                "monitor" in (SPECTRA / path).read_text() and _w027(path):
+            found.add(path)
+    assert found == INCOMPLETE_MONITORS
+
+
+@pytest.mark.parametrize("monitor,warned", [
+    # between floors no value: `<->` where `->` was meant
+    ("G (h = 0 <-> f = 0) & (h = 2 <-> f = 1);", "when h=1"),
+    ("G h = 0 -> f = 0;\n G h = 2 -> f = 1;", None),
+    # two cases at once
+    ("G up -> next(f) = 1;\n G !up & h = 0 -> next(f) = 0;\n G h = 2 -> next(f) = 0;",
+     "when up=true, h=2"),
+])
+def test_monitor_completeness(monitor, warned):
+    text = f"""
+        module M
+        env boolean up;
+        sys Int(0..2) h;
+        monitor Int(0..1) f {{
+          f = 0;
+          {monitor}
+        }}
+        gar G up -> next(h) = 2;
+        gar G !up -> next(h) = 0;
+    """
+    found = [w for w in compile_spec(_spec(text)).warnings if w.code == "W027"]
+    if warned is None:
+        assert not found
+    else:
+        (w,) = found
+        assert w.message.startswith("no value of the monitor `f`") and \
+            w.message.endswith(warned) and w.loc.line == 5
+
+
+def test_monitor_without_an_initial_value():
+    text = """
+        module M
+        env boolean e;
+        sys boolean s;
+        monitor boolean m {
+          m <-> e;
+          !m;
+          G next(m) <-> next(e);
+        }
+        gar G s;
+    """
+    (w,) = [w for w in compile_spec(_spec(text)).warnings if w.code == "W027"]
+    assert w.message == "the monitor `m` has no initial value when e=true"
 
 
 # ---- the parser and the translation, construct by construct -------------------------
@@ -378,7 +475,6 @@ def test_initial_assumption_over_system_variables_is_existential():
     ("module M\nsys boolean s;\ngar GE s;\n", "existential guarantee `GE`", 3, 5),
     ("module M\nsys boolean s;\ngar trig [s] |=> [s];\n", "`trig`", 3, 5),
     ("module M\nsys boolean s;\nregexp r := [s];\n", "`regexp`", 3, 1),
-    ("module M\ncounter c(0..3) { c = 0; inc: true; }\n", "counter `c`", 2, 1),
     ("module M\nsys boolean[2] a;\ngar a.all;\n", "aggregate `.all`", 3, 7),
 ])
 def test_unsupported_constructs_are_named_and_located(text, what, line, col):
@@ -386,6 +482,65 @@ def test_unsupported_constructs_are_named_and_located(text, what, line, col):
         parse_spectra(text, "u.spectra")
     assert what in info.value.message
     assert (info.value.loc.line, info.value.loc.column) == (line, col)
+
+
+@pytest.mark.parametrize("method,realizable", [
+    ("overflow: keep;", True),      # at 2 a tick keeps 2
+    ("overflow: modulo;", True),    # at 2 a tick goes round to 0
+    ("overflow: false;", False),    # at 2 a tick has no next value: the system loses
+    ("", False),                    # Spectra's default is `false`
+])
+def test_counter_overflow(method, realizable):
+    text = f"""
+        module M
+        env boolean tick;
+        sys boolean full;
+        counter n(0..2) {{
+          n = 0;
+          inc: tick;
+          {method}
+        }}
+        gar G full <-> n = 2;
+    """
+    assert _verdict(text) is realizable
+
+
+def test_counter_is_translated_like_spectra():
+    spec = _spec("""
+        module M
+        env boolean up;
+        env boolean down;
+        env boolean clear;
+        sys boolean low;
+        counter n(0..3) {
+          n = 0;
+          inc: up;
+          dec: down;
+          reset: clear;
+          underflow: keep;
+        }
+        gar G low <-> n = 0;
+    """)
+    assert _vars(spec)["n"].owner == "sys"
+    bodies = [p.body for p in _props(spec)]
+    # ini, inc, dec, reset, the counter keeps its value otherwise, then the guarantee
+    assert len(bodies) == 6 and bodies[0] == A.Binary("=", A.Name("n"), A.Num(0))
+    assert bodies[4].expr.right == A.Binary("=", A.Next(A.Name("n")), A.Name("n"))
+    text = """
+        module M
+        env boolean up;
+        env boolean clear;
+        sys boolean low;
+        counter n(0..3) { n = 0; inc: up; reset: clear; overflow: keep; }
+        asm G !(up & clear);
+        gar G low <-> n = 0;
+        gar GF low;
+    """
+    assert not _verdict(text)   # the environment never clears
+    assert _verdict(text.replace("asm G !(up & clear);",
+                                 "asm G !(up & clear);\nasm GF clear;"))
+    # inc and reset at once ask for n + 1 and 0: the system loses unless n is 3 and keeps
+    assert not _verdict(text.replace("asm G !(up & clear);", "asm GF clear;"))
 
 
 @pytest.mark.parametrize("text,line,col", [

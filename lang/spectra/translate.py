@@ -19,6 +19,8 @@ wins; only the justice goal of a pattern stays with the property that used it.
     pattern P(x){...}     per use: fresh `sys` variables `P_k_var`, its initial and safety
                           parts as guarantees, its `GF` parts with the using property
     monitor T m {...}     a `sys` variable `m`, its parts as guarantees
+    counter c(a..b) {...} a `sys` variable `c : a..b`, its predicates as guarantees
+                          (`counter_props`, as SpectraSynthesizer's `CounterTranslator`)
     PREV e / Y e          a fresh Boolean `prev_k`: init !prev_k, always prev_k' <-> e
     H e, O e, a S b, a T b  fresh Booleans updated each step (docs/formats.md); in an
                           initial condition each is its value at step 0 (PREV e: false)
@@ -142,12 +144,14 @@ class _Translator:
         self.patterns: dict[str, PatternD] = {}
         self.vars: list[VarD] = []
         self.monitors: list[MonitorD] = []
+        self.counters: list[CounterD] = []
         self.ltls: list[LTL] = []
         for mod in imported:
             self.collect(mod, imported=True)
         self.collect(main, imported=False)
         self.names = {d.name for d in self.vars} | set(self.defines) | set(
-            self.predicates) | {m.name for m in self.monitors} | set(self.types)
+            self.predicates) | {m.name for m in self.monitors} | {
+            c.name for c in self.counters} | set(self.types)
         for t in self.types.values():
             self.names.update(t.type.values)
         for v in self.vars:
@@ -179,10 +183,6 @@ class _Translator:
                                "monitors or properties is not supported", d.loc,
                                "specc imports the patterns, predicates, defines and types of "
                                "a module")
-            if isinstance(d, CounterD):
-                raise self.err(SpeccUnsupportedError, f"the counter `{d.name}` is not "
-                               "supported; write it as an `Int(lo..hi)` monitor", d.loc,
-                               "with its increments as safety guarantees")
             name = getattr(d, "name", None)
             tables: dict[type, dict] = {TypeD: self.types, DefineD: self.defines,
                                         PredicateD: self.predicates, PatternD: self.patterns}
@@ -200,6 +200,8 @@ class _Translator:
                 self.vars.append(d)
             elif isinstance(d, MonitorD):
                 self.monitors.append(d)
+            elif isinstance(d, CounterD):
+                self.counters.append(d)
             elif isinstance(d, LTL):
                 self.ltls.append(d)
 
@@ -450,6 +452,63 @@ class _Translator:
             else:
                 self.prop("guarantee", None, kind, body, d.loc)
 
+    def counter_props(self, c: CounterD) -> None:
+        """A counter as SpectraSynthesizer's `CounterTranslator` writes it: an
+        `Int(lo..hi)` variable, its initial condition, and one safety guarantee per
+        predicate -- `inc -> next(c) = c + 1 | overflow`, `dec -> next(c) = c - 1 |
+        underflow`, `reset -> next(c) = lo`, and `c` kept when none of them holds.
+        Overflow (and underflow) is `false` unless given: `keep` stays at the bound,
+        `modulo` goes round to the other one."""
+        loc = c.loc
+        v = A.Name(c.name, loc)
+        nxt = A.Next(v, loc)
+        lo, hi = A.Num(self.const(c.lo), loc), A.Num(self.const(c.hi), loc)
+        preds: dict = {}
+        methods = {"overflow": "false", "underflow": "false"}
+        for kind, value, at in c.items:
+            if kind in methods:
+                methods[kind] = value
+            elif kind == "ini":
+                self.prop("guarantee", None, "ini", value, at)
+            elif kind in preds:
+                raise self.err(SpeccNameError, f"the counter `{c.name}` has two `{kind}:` "
+                               "predicates", at, "write them as one, joined by `|`")
+            else:
+                preds[kind] = (value, at)
+
+        def bound(at_bound, to) -> A.Expr:
+            return A.Binary("&", A.Binary("=", v, at_bound, loc), A.Binary("=", nxt, to, loc),
+                            loc)
+
+        edge = {"false": lambda b, o: A.BoolLit(False, loc), "keep": lambda b, o: bound(b, b),
+                "modulo": lambda b, o: bound(b, o)}
+        steps = {"inc": ("+", edge[methods["overflow"]](hi, lo)),
+                 "dec": ("-", edge[methods["underflow"]](lo, hi))}
+        rest: list = []
+        for kind in ("inc", "dec", "reset"):
+            if kind not in preds:
+                continue
+            pred, at = preds[kind]
+            if kind == "reset":
+                then: A.Expr = A.Binary("=", nxt, lo, at)
+            else:
+                op, over = steps[kind]
+                # `c < hi &` changes nothing (c + 1 is out of range there) and keeps the
+                # range warning W007 for what the user wrote
+                room = A.Binary("<", v, hi, at) if op == "+" else A.Binary(">", v, lo, at)
+                then = A.Binary("|", A.Binary("&", room, A.Binary(
+                    "=", nxt, A.Binary(op, v, A.Num(1, at), at), at), at), over, at)
+            # the predicates are Spectra expressions: `prop` translates the whole body
+            self.prop("guarantee", None, "G", A.Binary("->", pred, then, at), at)
+            rest.append(A.Unary("!", pred, at))
+        still: A.Expr = A.Binary("=", nxt, v, loc)
+        if rest:
+            cond = rest[0]
+            for r in rest[1:]:
+                cond = A.Binary("&", cond, r, loc)
+            still = A.Binary("->", cond, still, loc)
+        self.prop("guarantee", None, "G", still, loc)
+
     # ---- the whole spec
     def spec(self) -> A.Spec:
         consts = []
@@ -462,6 +521,8 @@ class _Translator:
             self.declare(var.owner, var.name, var.type, var.loc)
         for m in self.monitors:
             self.declare("aux", m.name, m.type, m.loc)
+        for c in self.counters:
+            self.declare("aux", c.name, SType("int", lo=c.lo, hi=c.hi, loc=c.loc), c.loc)
         for d in self.defines.values():
             if d.name not in self.consts:
                 self.out_defs.append(A.DefineDecl(d.name, (), self.expr(d.body, False), d.loc))
@@ -475,13 +536,16 @@ class _Translator:
         for m in self.monitors:
             for kind, e, loc in m.items:
                 self.prop("guarantee", None, kind, e, loc)
+        for c in self.counters:
+            self.counter_props(c)
         for ltl in self.ltls:
             self.ltl(ltl)
         self.project_env_inits()
         self.check_reads()
         items = tuple(consts) + tuple(self.out_vars) + tuple(self.out_defs) + tuple(
             self.out_props)
-        return A.Spec(items, self.file, self.source)
+        return A.Spec(items, self.file, self.source,
+                      monitors=tuple((m.name, m.loc) for m in self.monitors))
 
 
     def project_env_inits(self) -> None:
