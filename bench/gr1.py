@@ -1,10 +1,12 @@
 """The gr1experiments families, specc's default engine beside its baseline (and Slugs), in one run.
 
     python bench/gr1.py [--instances synt15_10,genbuf_20,...] [--large] [--timeout S]
-                        [--baseline | --no-baseline] [--ablation] [--json FILE]
+                        [--files PATH,...] [--baseline | --no-baseline] [--ablation]
+                        [--json FILE]
 
 Each instance of `tests/corpus/gr1experiments/` named (default: `DEFAULT`; with
-`--large` also `LARGE`: synt15_64, genbuf_40/65/100, jcss12_10, minutes each) is
+`--large` also `LARGE`: synt15_64, genbuf_40/65/100, jcss12_10, minutes each), and
+each file of `--files` (any input format: the slow Spectra specs, for instance), is
 checked as a whole process, `python3 -m specc check FILE --no-deadlock-check
 --json`, with the default engine and, with `--baseline` (the default;
 `--no-baseline` leaves it out), with `--engine baseline` (the engine before the
@@ -160,22 +162,27 @@ def main(argv: list[str] | None = None) -> int:
                     help="also run `--engine baseline` (default: yes)")
     ap.add_argument("--ablation", action="store_true",
                     help="also the default engine with each switch off (fixpoint CPU time)")
+    ap.add_argument("--files", default="", metavar="PATH,...",
+                    help="also these spec files (any input format), e.g. the slowest "
+                    "Spectra specs of bench/corpus.py")
     ap.add_argument("--json", default=None, metavar="FILE", help="also write the rows as JSON")
     args = ap.parse_args(argv)
     binary = slugs_binary()
-    names = args.instances.split(",") + (list(LARGE) if args.large else [])
+    names = [n for n in args.instances.split(",") if n] + (list(LARGE) if args.large else [])
+    paths = {n: GR1X / n.split("_")[0] / f"{n}.slugsin" for n in names}
+    for f in filter(None, args.files.split(",")):
+        paths[pathlib.Path(f).stem] = pathlib.Path(f).resolve()
+    width = max([11] + [len(n) for n in paths])
     load = os.getloadavg()
     print(f"# {os.cpu_count()} cores, load {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}; "
           f"Slugs: {binary or 'not found (SLUGS=...)'}")
     eng_head = f"{'fixp s':>7} {'Z':>3} {'cpre':>6} {'reo':>4} {'peak BDD':>8}"
-    print(f"{'instance':<11} {'default':>8} {'RSS':>7} {eng_head}   "
+    print(f"{'instance':<{width}} {'default':>8} {'RSS':>7} {eng_head}   "
           f"{'baseline':>8} {'RSS':>7} {eng_head}  {'speed-up':>8}   {'Slugs':>8} {'RSS':>7}")
     rows = []
-    for name in dict.fromkeys(names):
-        family = name.split("_")[0]
-        path = GR1X / family / f"{name}.slugsin"
+    for name, path in paths.items():
         if not path.exists():
-            print(f"{name:<11} (no such instance)")
+            print(f"{name:<{width}} (no such instance)")
             continue
         new = specc(path, "default", args.timeout)
         old = specc(path, "baseline", args.timeout) if args.baseline else None
@@ -185,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         done = [r for r in (new, old, sl) if r and not r["timeout"]]
         if len({r["verdict"] for r in done}) > 1:
             ratio += " !verdicts differ"
-        print(f"{name:<11} {_cell(new, args.timeout)} {_engine_cells(new)}   "
+        print(f"{name:<{width}} {_cell(new, args.timeout)} {_engine_cells(new)}   "
               f"{_cell(old, args.timeout)} {_engine_cells(old)}  {ratio}   "
               f"{_cell(sl, args.timeout)}", flush=True)
         row = {"instance": name, "default": new, "baseline": old, "slugs": sl}

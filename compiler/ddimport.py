@@ -9,6 +9,10 @@ make an import fail), which dd treats as networkx being absent, and then
 points dd's one networkx look-up (`dd._utils.import_module`) at a real import,
 so `dd.bdd.to_nx` keeps working: it imports networkx when it is called.
 
+The ImportError dd keeps loses its traceback: that traceback would keep alive
+the frames that made the first BDD manager, and with them the BDDs they built
+(`import_dd`).
+
 When networkx is already loaded (a test, `specc synth` after the verifier
 ran), nothing is hidden.  A dd whose `_utils` has no such look-up is imported
 as usual: the hiding only ever makes dd see networkx as not installed.
@@ -41,4 +45,13 @@ def import_dd(module: str) -> ModuleType:
             callable(getattr(utils, "import_module", None)):
         # dd saw no networkx: its one look-up now imports it on demand
         setattr(utils, "import_module", importlib.import_module)
+    error = getattr(utils, "_nx_error", None)
+    if isinstance(error, BaseException):
+        # dd keeps the ImportError (`_nx_error`) for ever, and its traceback the frames
+        # of this import, whose callers are the frames of whoever made the first BDD
+        # manager: `build_game`'s, with every BDD it built on the way.  Kept alive,
+        # those nodes slowed every later reordering and swayed its choices (the first
+        # game of a process solved 3x slower than the next one on a SYNTECH spec)
+        error.__traceback__ = None
+        error.__context__ = None
     return mod

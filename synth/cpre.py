@@ -12,6 +12,10 @@ CUDD's monolithic and-exists, which is what Slugs does.
 With `fused` the last step, forall x'. (r | ~rho_e), is one `or_forall`
 (CUDD's and-abstract on the complements) instead of a disjunction built
 and then quantified: the disjunction is a large BDD nothing else needs.
+
+The two halves are also offered apart (`image`, `finish`): the system's half
+distributes over disjunction, which lets the fixpoint compute it once for the part
+of a target that many cpre calls share (synth/gr1.py, `shared_image`).
 """
 from __future__ import annotations
 
@@ -61,11 +65,21 @@ class ControllablePre:
     def clusters(self) -> int:
         return len(self.schedule)
 
-    def __call__(self, target):
+    def image(self, target):
+        """exists y'. rho_s & T: the system's half of cpre.  It distributes over
+        disjunction, so callers may compute it for parts of a target once and join
+        them (`finish(image(A) | image(B))` is `cpre(A | B)`)."""
         b = self.bdd
         r = b.exist(self.early, target)
         for cluster, qvars in self.schedule:
             r = b.and_exists(r, cluster, qvars)
+        return r
+
+    def finish(self, image):
+        """forall x'. (rho_e -> image): the environment's half."""
         if self.fused:
-            return b.or_forall(r, self.not_rho_e, self.xp)
-        return b.forall(self.xp, r | self.not_rho_e)
+            return self.bdd.or_forall(image, self.not_rho_e, self.xp)
+        return self.bdd.forall(self.xp, image | self.not_rho_e)
+
+    def __call__(self, target):
+        return self.finish(self.image(target))

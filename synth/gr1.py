@@ -51,6 +51,13 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   then a fixpoint at the same Z: a post-fixpoint of the textbook operator), so
   the last round computes only the goals up to the last one that changed Z,
   not all of them.
+- `shared_image` (from three environment goals on): cpre(T) = forall x'. (rho_e
+  -> E(T)) with E(T) = exists y'. rho_s & T, and E distributes over disjunction.
+  The target of every X step of every environment goal is (J^s_j & Z') | Y' |
+  (!J^e_i & X'): E of the first part is computed once per call, E(Y') once per Y
+  step, and each X step computes only E(!J^e_i & X') and joins them.  The same
+  cpre calls and the same sets; on the SYNTECH specs with many assumption goals
+  (SimpleVehicle, 19) it more than halves the fixpoint's time.
 
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
@@ -96,6 +103,7 @@ class Engine:
     swap_prime: bool = True
     early_y: bool = True  # only with x_from_z (it rests on Y inside Z)
     skip_stable: bool = True  # only with gauss_seidel (Z changes per goal)
+    shared_image: bool = True  # exists y'. rho_s & (J_j & Z' | Y') once per Y step
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -111,7 +119,7 @@ ENGINES = {
     # and before the later ones: compose for primes, no early detection, no skipped goals
     "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
-                       skip_stable=False),
+                       skip_stable=False, shared_image=False),
 }
 
 
@@ -236,6 +244,9 @@ def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT,
                     time.perf_counter() - t0, run.stats(before), eng)
 
 
+_SHARED_FROM = 3  # environment goals from which `shared_image` is used
+
+
 class _Run:
     """One solve's state: the cpre, the goals, the recycled X-sets, the cpre count."""
 
@@ -276,8 +287,17 @@ class _Run:
         ys: list = []
         xs: list = []
         r = 0
+        # with shared_image: the system's half of cpre (`ControllablePre.image`) of
+        # (J^s_j & Z') | Y', computed once per Y step instead of once per X step of
+        # every environment goal, and the goal's part once per call.  It pays from
+        # three environment goals on; with two (the AMBA and GenBuf instances) joining
+        # the images cost more than it saved (bench/gr1.py --ablation)
+        shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
+        img_goal = pre.image(reach_goal) if shared else None
         while True:
             start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
+            img_start = (img_goal | pre.image(prime(y)) if y != b.false else img_goal) \
+                if shared else None
             y_new = y
             xs_r = []
             for i, nj in enumerate(self.not_je):
@@ -293,12 +313,15 @@ class _Run:
                         x = prev & z if eng.x_from_z else prev
                 if eng.skip_trivial and nj == b.false:
                     # no env goal (J^e_i = true): X does not occur, nu X is one cpre
-                    x = pre(start) & within
+                    x = (pre.finish(img_start) if shared else pre(start)) & within
                     self.cpre_calls += 1
                 else:
                     while True:
                         # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
-                        x_new = pre(start | (nj & prime(x))) & within
+                        if shared:
+                            x_new = pre.finish(img_start | pre.image(nj & prime(x))) & within
+                        else:
+                            x_new = pre(start | (nj & prime(x))) & within
                         self.cpre_calls += 1
                         if x_new == x:
                             break

@@ -16,12 +16,19 @@ from specc.synth import pipeline
 from specc.synth.gr1 import ENGINES, Engine, resolve_engine, solve
 
 from conftest import compile_example
-from corpora import GR1EXPERIMENTS
+from corpora import GR1EXPERIMENTS, SPECTRA
 
 SMALL = ("synt15_4", "genbuf_5", "jcss12_2")
 
 
+# a Spectra spec with five environment goals: the default engine shares the system's
+# image there (shared_image, from three environment goals on)
+GYRO = "SYNTECH15/GyroLTL_595_GyroAspect_fixed.spectra"
+
+
 def _game(name: str, backend: str = "cudd"):
+    if name.endswith(".spectra"):
+        return pipeline.load(str(SPECTRA / name), backend=backend).game
     family = name.split("_")[0]
     return pipeline.load(str(GR1EXPERIMENTS / family / f"{name}.slugsin"), backend=backend).game
 
@@ -66,7 +73,7 @@ def test_the_swap_is_taken_for_sets_of_states(monkeypatch):
     assert calls["swap"] == 0 and calls["compose"] > 10, calls
 
 
-@pytest.mark.parametrize("name", SMALL)
+@pytest.mark.parametrize("name", SMALL + (GYRO,))
 def test_each_switch_keeps_the_winning_region(name):
     """The default engine with each switch off in turn, and the baseline, agree on a
     corpus instance of each family (the oracle does the same on random specs)."""
@@ -79,7 +86,7 @@ def test_each_switch_keeps_the_winning_region(name):
         eng = dataclasses.replace(default, **{f.name: not getattr(default, f.name)})
         sol = solve(game, engine=eng, keep_iterates=False)
         assert sol.winning == ref.winning and sol.realizable == ref.realizable, f.name
-    assert ref.realizable  # every gr1experiments instance is realizable
+    assert ref.realizable  # every gr1experiments instance is realizable, and GYRO
 
 
 @pytest.mark.parametrize("switch", ["early_y", "skip_stable"])
@@ -93,6 +100,17 @@ def test_early_detection_saves_cpre_calls(switch):
     assert on.stats["cpre_calls"] < off.stats["cpre_calls"], (on.stats, off.stats)
     if switch == "skip_stable":
         assert on.stats["goals_skipped"] > 0 and off.stats["goals_skipped"] == 0
+
+
+def test_shared_image_keeps_the_iterates():
+    """The image of (J^s_j & Z') | Y' computed once per Y step: the same cpre calls, the
+    same sets a strategy uses as without it."""
+    game = _game(GYRO)
+    assert len(game.env_justice) >= 3
+    on = solve(game)
+    off = solve(game, engine=resolve_engine("default", shared_image=False))
+    assert on.iterates.y == off.iterates.y and on.iterates.x == off.iterates.x
+    assert on.stats["cpre_calls"] == off.stats["cpre_calls"]
 
 
 def test_skipped_goals_leave_the_iterates_complete():

@@ -21,6 +21,7 @@ import specgen
 from specc.compiler import BACKENDS, build_game, classify, elaborate, ir
 from specc.lang import parse
 from specc.synth import SEMANTICS, solve
+from specc.synth import gr1
 from specc.synth.gr1 import Engine
 
 # hypothesis draws some specs twice; this many examples give >= 300 distinct ones
@@ -31,9 +32,21 @@ VARIANTS = ({"recycle": True}, {"partitioned": False}, {"keep_iterates": False},
             {"engine": "baseline"}, {"engine": "baseline", "recycle": False},
             *({"engine": Engine(**{switch: False})}
               for switch in ("fused", "lazy_iterates", "gauss_seidel", "x_from_z", "swap_prime",
-                             "early_y", "skip_stable")))
+                             "early_y", "skip_stable", "shared_image")))
 
 assert tuple(oracle.SEMANTICS) == tuple(SEMANTICS)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _shared_image_always():
+    """The default engine shares the system's image from three environment goals on
+    (synth/gr1.py); random specs have fewer, so here it shares from one, and the
+    `shared_image` variant checks the other way.  (Module scope: hypothesis refuses
+    function-scoped fixtures such as monkeypatch.)"""
+    before = gr1._SHARED_FROM
+    gr1._SHARED_FROM = 1
+    yield
+    gr1._SHARED_FROM = before
 
 
 def gr1_of(text: str):
