@@ -49,31 +49,82 @@ def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000):
     return quantified - set(last), schedule
 
 
+# env_in_image: the first calls that compute both images (`ControllablePre.image`)
+PROBE_CALLS = 6
+# ... and how much larger the image with rho_e may be on one of them before the probe
+# ends at once in favour of the image without it
+PROBE_GIVE_UP = 2
+
+
 class ControllablePre:
     def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
-                 fused: bool = True):
+                 fused: bool = True, env_in_image: bool = False):
         b = self.bdd = game.bdd
         self.rho_e = game.rho_env
         self.not_rho_e = ~self.rho_e
         self.fused = fused
         self.xp = game.xp
         yp = set(game.yp)
-        conjuncts = game.sys_safety if partitioned else [game.rho_sys]
+        conjuncts = list(game.sys_safety) if partitioned else [game.rho_sys]
         self.early, self.schedule = early_schedule(b, conjuncts, yp, cluster_limit)
+        # with env_in_image the image may be rho_e & exists y'. (rho_s & T), the target
+        # conjoined with rho_e first: `finish` reads an image only where rho_e holds,
+        # so either gives the same cpre; `image` picks one
+        self._probe: list[int] | None = None
+        self.env_in_image: bool | None = False
+        if env_in_image and game.env_safety:
+            self._probe = [0, 0, 0]  # calls, summed image sizes without and with rho_e
+            self.env_in_image = None  # not decided yet
+            envs = list(game.env_safety) if partitioned else [self.rho_e]
+            self._merged = (envs + conjuncts, yp, cluster_limit)
 
     @property
     def clusters(self) -> int:
         return len(self.schedule)
 
+    def _run(self, early, schedule, target):
+        b = self.bdd
+        r = b.exist(early, target)
+        for cluster, qvars in schedule:
+            r = b.and_exists(r, cluster, qvars)
+        return r
+
     def image(self, target):
         """exists y'. rho_s & T: the system's half of cpre.  It distributes over
         disjunction, so callers may compute it for parts of a target once and join
-        them (`finish(image(A) | image(B))` is `cpre(A | B)`)."""
-        b = self.bdd
-        r = b.exist(self.early, target)
-        for cluster, qvars in self.schedule:
-            r = b.and_exists(r, cluster, qvars)
-        return r
+        them (`finish(image(A) | image(B))` is `cpre(A | B)`).
+
+        With `env_in_image` the image may instead be rho_e & exists y'. (rho_s & T),
+        with rho_e's conjuncts among the clusters: where the environment's moves are few it
+        is much the smaller (SYNTECH's elevators and shuttles: the fixpoint 4-7x
+        faster), where they are many it is the larger.  Which it is cannot be told
+        from the relations, so the first `PROBE_CALLS` calls compute both and compare
+        their sizes (node counts, so the choice is the same on every run; the probe
+        computes the second as the image of T & rho_e, which leaves no BDD alive
+        behind it): the smaller sum wins, and an image with rho_e over
+        `PROBE_GIVE_UP` times the other ends the probe at once, without it."""
+        if self._probe is None:
+            return self._run(self.early, self.schedule, target)
+        plain = self._run(self.early, self.schedule, target)
+        with_env = self._run(self.early, self.schedule, target & self.rho_e)
+        p = self._probe
+        p[0] += 1
+        p[1] += plain.dag_size
+        p[2] += with_env.dag_size
+        if with_env.dag_size > PROBE_GIVE_UP * max(plain.dag_size, 1):
+            self._decide(False)
+        elif p[0] >= PROBE_CALLS:
+            self._decide(p[2] < p[1])
+        return plain
+
+    def _decide(self, with_env: bool) -> None:
+        self.env_in_image = with_env
+        self._probe = None
+        if with_env:
+            # from now on rho_e's conjuncts are clustered with the system's (the probe
+            # conjoined rho_e to the target, which builds nothing that stays alive)
+            self.early, self.schedule = early_schedule(self.bdd, *self._merged)
+        del self._merged
 
     def finish(self, image):
         """forall x'. (rho_e -> image): the environment's half."""

@@ -59,6 +59,13 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   cpre calls and the same sets; on the SYNTECH specs with many assumption goals
   (SimpleVehicle, 19) it more than halves the fixpoint's time.
 
+- `env_in_image`: the image computed with rho_e among the clusters, rho_e &
+  exists y'. (rho_s & T), which the environment's half reads only where rho_e
+  holds; chosen by comparing both images' sizes on the first calls
+  (`ControllablePre.image`).  On SYNTECH's elevators and shuttles, whose
+  environment moves are few, the fixpoint is 4-7x faster; elsewhere the probe
+  keeps the image without rho_e.
+
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
 """
@@ -104,6 +111,7 @@ class Engine:
     early_y: bool = True  # only with x_from_z (it rests on Y inside Z)
     skip_stable: bool = True  # only with gauss_seidel (Z changes per goal)
     shared_image: bool = True  # exists y'. rho_s & (J_j & Z' | Y') once per Y step
+    env_in_image: bool = True  # rho_e in the image's clusters, where that is smaller
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -119,7 +127,7 @@ ENGINES = {
     # and before the later ones: compose for primes, no early detection, no skipped goals
     "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
-                       skip_stable=False, shared_image=False),
+                       skip_stable=False, shared_image=False, env_in_image=False),
 }
 
 
@@ -252,7 +260,8 @@ class _Run:
 
     def __init__(self, game: Game, eng: Engine):
         self.game, self.eng = game, eng
-        self.pre = ControllablePre(game, partitioned=eng.partitioned, fused=eng.fused)
+        self.pre = ControllablePre(game, partitioned=eng.partitioned, fused=eng.fused,
+                                   env_in_image=eng.env_in_image)
         self.js = [u for _n, u in game.sys_justice]
         self.not_je = [~u for _n, u in game.env_justice]
         self.old_x: dict[tuple[int, int, int], object] = {}
@@ -267,6 +276,7 @@ class _Run:
         after = self.game.bdd.statistics() if before is not None else \
             {"live_nodes": self.game.bdd.node_count()}
         out: dict = {"cpre_calls": self.cpre_calls, "clusters": self.pre.clusters,
+                     "env_in_image": self.pre.env_in_image,
                      "goals_skipped": self.skipped, "engine": self.eng.name,
                      "live_nodes": after["live_nodes"]}
         if before is not None and "reorderings" in after:

@@ -113,6 +113,24 @@ def test_shared_image_keeps_the_iterates():
     assert on.stats["cpre_calls"] == off.stats["cpre_calls"]
 
 
+# a Spectra spec whose environment moves are few: the probe of `env_in_image` keeps
+# rho_e in the clusters there
+SHUTTLE = "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_145.spectra"
+
+
+def test_env_in_image_keeps_the_iterates():
+    """rho_e & exists y'. (rho_s & T) for the image, where the probe finds it smaller:
+    the same cpre, so the same sets and calls; on the arbiter the probe keeps rho_e out."""
+    game = _game(SHUTTLE)
+    on = solve(game)
+    off = solve(game, engine=resolve_engine("default", env_in_image=False))
+    assert on.stats["env_in_image"] is True and off.stats["env_in_image"] is False
+    assert on.winning == off.winning and on.realizable == off.realizable
+    assert on.iterates.y == off.iterates.y and on.iterates.x == off.iterates.x
+    assert on.stats["cpre_calls"] == off.stats["cpre_calls"]
+    assert solve(_game("synt15_4")).stats["env_in_image"] is False
+
+
 def test_skipped_goals_leave_the_iterates_complete():
     """With iterates kept during the search (lazy_iterates off), a last round that
     skipped goals has no complete iterates: they are computed once more for the final

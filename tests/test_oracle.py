@@ -21,7 +21,11 @@ import specgen
 from specc.compiler import BACKENDS, build_game, classify, elaborate, ir
 from specc.lang import parse
 from specc.synth import SEMANTICS, solve
+import importlib
+
 from specc.synth import gr1
+
+cpre_module = importlib.import_module("specc.synth.cpre")  # the package exports `cpre`
 from specc.synth.gr1 import Engine
 
 # hypothesis draws some specs twice; this many examples give >= 300 distinct ones
@@ -32,7 +36,7 @@ VARIANTS = ({"recycle": True}, {"partitioned": False}, {"keep_iterates": False},
             {"engine": "baseline"}, {"engine": "baseline", "recycle": False},
             *({"engine": Engine(**{switch: False})}
               for switch in ("fused", "lazy_iterates", "gauss_seidel", "x_from_z", "swap_prime",
-                             "early_y", "skip_stable", "shared_image")))
+                             "early_y", "skip_stable", "shared_image", "env_in_image")))
 
 assert tuple(oracle.SEMANTICS) == tuple(SEMANTICS)
 
@@ -47,6 +51,17 @@ def _shared_image_always():
     gr1._SHARED_FROM = 1
     yield
     gr1._SHARED_FROM = before
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _env_in_image_always():
+    """Likewise the image with rho_e in the clusters (`env_in_image`): the default
+    engine takes it where the probe finds it smaller; here it always does, once the
+    probe ends, and the `env_in_image` variant checks the image without it."""
+    decide = cpre_module.ControllablePre._decide
+    cpre_module.ControllablePre._decide = lambda self, _with_env: decide(self, True)
+    yield
+    cpre_module.ControllablePre._decide = decide
 
 
 def gr1_of(text: str):

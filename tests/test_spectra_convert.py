@@ -6,7 +6,8 @@ comments.  `.gr1` -> Spectra (`compiler/export_spectra.py`): read back, the
 export is the same game, BDD for BDD, with the same verdict, on every example
 and on a sample of fast corpus files (each solves in well under a second;
 picked by `bench/corpus.py --families spectra`), and so is Spectra -> `.gr1`
--> Spectra.
+-> Spectra; with `-m slow`, on every supported corpus file (the same game, so the
+same verdict, whether or not specc solves it quickly).
 """
 import csv
 import pathlib
@@ -163,9 +164,15 @@ def test_spectra_through_gr1_and_back_is_the_same_game(path):
 
 
 @pytest.mark.slow
-def test_every_supported_corpus_file_exports_to_spectra_that_reads_back():
+def test_every_supported_corpus_file_round_trips_to_the_same_game():
+    """Spectra -> `.gr1` -> Spectra on every supported corpus file: the same game, BDD
+    for BDD, as the file (so the same verdict under every reading, solved or not)."""
+    n = 0
     for path, spec in _supported():
-        parse_spectra(to_spectra(classify(elaborate(spec))), "exported.spectra")
+        gr1 = parse(format_spec(gr1_spec(spec)), "x.gr1")
+        _same_game(spec, _through_spectra(gr1))
+        n += 1
+    assert n >= 216
 
 
 def test_spectra_export_escapes_keywords_and_flattens_arrays():
