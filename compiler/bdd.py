@@ -109,7 +109,18 @@ class _DDBackend:
         return n << (len(care) - len(support))
 
     def pick_iter(self, u, care_vars):
-        return self.bdd.pick_iter(u, care_vars=set(care_vars))
+        # dd's pick_iter turns dynamic reordering off while it runs and back on only
+        # when it is exhausted: a caller that takes the first assignment and drops the
+        # iterator left reordering off for the rest of the process (a lint before the
+        # fixpoint made one SYNTECH spec 40x slower).  Closing, or dropping, this
+        # generator restores the setting.
+        was = self.bdd.configure()["reordering"]
+        inner = self.bdd.pick_iter(u, care_vars=set(care_vars))
+        try:
+            yield from inner
+        finally:
+            inner.close()
+            self.bdd.configure(reordering=was)
 
     def support(self, u) -> set[str]:
         return set(self.bdd.support(u))

@@ -18,16 +18,17 @@ the ones that are almost always mistakes, on the compiled game:
 
 1. an initial assignment that the rest of the spec allows (the assumptions' and the
    other guarantees' initial conditions) and that leaves the monitor no initial value;
-2. a state that the rest of the spec allows (its safety constraints without `next`)
-   in which no value of the monitor, and no next state, satisfies the monitor's
-   constraints: the monitor's constraints contradict each other there.
+2. a state that the rest of the spec allows (its safety constraints without `next`
+   over the variables the monitor reads) in which no value of the monitor, and no
+   next state, satisfies the monitor's constraints: they contradict each other there.
 
 What it leaves out is Spectra's second half proper: a move after which the monitor
 has no next value, such as `goingUp <-> next(h) = h + 1` at the top of `h`'s range.
 Such a monitor restricts the system's moves, which is usually meant (the same specs
 forbid going up at the top floor in a guarantee), and on the SYNTECH corpus it
-warns on many realizable specs.  Both checks cost a few BDD operations on the monitor's own constraints, not a step
-of the game.  A state is shown over the fewest variables that make it fail.
+warns on many realizable specs.  Both checks cost a few BDD operations over the variables the monitor reads, not a
+step of the game (and leave no garbage of that size behind, which would change when
+CUDD reorders during the fixpoint).  A state is shown over the fewest variables that make it fail.
 
 The monitor's constraints are the guarantees written inside its `monitor` block,
 with the past-time variables translated from it (the importer records each
@@ -37,6 +38,7 @@ from __future__ import annotations
 
 from specc.lang.errors import Diagnostic, Location
 
+from .bitblast import Blaster
 from .symbols import Variable
 
 __all__ = ["incomplete_monitors"]
@@ -90,17 +92,20 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
     bdds = getattr(game, "constraint_bdds", None) or []
     if len(bdds) != len(game.spec.constraints):
         return []
-    care = game.dom & game.prime(game.dom)
     nexts = game.xp + game.yp
+    bl = Blaster(b, {v.name: v for v in game.variables})
     out: list[Diagnostic] = []
     for name, span in monitors:
         mine = [v for v in game.variables if v.owner == "sys" and (
             v.name == name or v.name.startswith(name + "[") or _inside(v.loc, span))]
         # the rest of the spec: its initial conditions, and its safety constraints that
-        # read no next value (the states they allow); the whole transition relation
-        # would cost as much as a step of the fixpoint, on every monitor
+        # read no next value and only variables the monitor reads (the states they
+        # allow there).  Everything is kept to those variables: the whole relation
+        # would cost a step of the fixpoint, and garbage on that scale, left in the
+        # manager, changes when CUDD reorders during the fixpoint (once 40x slower)
         init, trans = b.true, b.true
-        init_rest, states_rest = game.env_init & game.dom, game.dom
+        init_rest = game.env_init & game.dom
+        rest: list = []
         primed = set(nexts)
         for c, u in zip(game.spec.constraints, bdds):
             own = c.side == "sys" and _inside(c.loc, span)
@@ -109,11 +114,20 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
             elif c.part == "safety" and own:
                 trans &= u
             elif c.part == "safety" and not (b.support(u) & primed):
-                states_rest &= u
+                rest.append(u)
         cur = [bit for v in mine for bit in v.bits]
-        read = b.support(init) | b.support(trans)  # before the domains, which read all
+        read = b.support(init) | b.support(trans)
         others = [v for v in game.variables if v not in mine
                   and any(bit in read or bit + "'" in read for bit in v.bits)]
+        local = {x for v in mine + others for x in v.bits}
+        dom_now, dom_next = b.true, b.true
+        for v in mine + others:
+            dom_now &= bl.domain(v, False)
+            dom_next &= bl.domain(v, True)
+        states_rest = dom_now
+        for u in rest:
+            if b.support(u) <= local:
+                states_rest &= u
         shown = [x for v in others for x in v.bits]
         loc = Location(span.file, span.line, span.column, span.line, span.column + 6)
         note = ("its constraints are guarantees, so the system must keep the play out of "
@@ -129,7 +143,7 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
             continue
         # 2. a value in every state the rest of the spec allows a move from: a constraint
         # without `next` (`G floor1 <-> current = 1`) restricts the current state itself
-        valueless = ~b.exist(cur + nexts, trans & care)
+        valueless = b.exist(cur, dom_now) & ~b.exist(cur + nexts, trans & dom_now & dom_next)
         nowhere = b.exist(cur, states_rest) & valueless
         if nowhere != b.false:
             bits = _pick(b, nowhere, shown)

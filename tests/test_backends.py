@@ -65,3 +65,17 @@ def test_statistics(bdd):
     if bdd.name == "cudd":
         assert st["peak_live_nodes"] >= st["live_nodes"] and st["reorderings"] >= 0
     assert u != bdd.false
+
+
+def test_taking_one_pick_leaves_reordering_as_it_was():
+    """dd's pick_iter turns CUDD's dynamic reordering off until it is exhausted; the
+    first assignment taken and the iterator dropped must not leave it off (it did,
+    and a fixpoint after a lint ran without reordering, once 40x slower)."""
+    b = make_backend("cudd")
+    b.declare(["a", "b", "c"])
+    u = b.var("a") | (b.var("b") & b.var("c"))
+    assert b.bdd.configure()["reordering"] is True
+    first = next(iter(b.pick_iter(u, ["a", "b", "c"])))
+    assert first and b.bdd.configure()["reordering"] is True
+    assert len(list(b.pick_iter(u, ["a", "b", "c"]))) == 5
+    assert b.bdd.configure()["reordering"] is True
