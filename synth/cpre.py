@@ -72,7 +72,10 @@ class ControllablePre:
         # so either gives the same cpre; `image` picks one
         self._probe: list[int] | None = None
         self.env_in_image: bool | None = False
-        if env_in_image and game.env_safety:
+        # not where the environment has more bits than the system: there (SYNTECH's
+        # robotic arm, whose inputs are a whole array of stations) the probe's image
+        # with rho_e alone grew to a million nodes and its reorderings cost minutes
+        if env_in_image and game.env_safety and len(game.x) <= len(game.y):
             self._probe = [0, 0, 0]  # calls, summed image sizes without and with rho_e
             self.env_in_image = None  # not decided yet
             envs = list(game.env_safety) if partitioned else [self.rho_e]

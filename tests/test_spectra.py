@@ -4,9 +4,9 @@
 the folder Spectra's authors put it in; Spectra's reading of initial conditions is
 specc's `forall-exists`).  Every file either gets that verdict or a located
 `unsupported` error naming the construct (listed in UNSUPPORTED); the one spec that
-is not valid Spectra is listed in INVALID.  Specs that take more than a couple of
-seconds to solve are marked slow (`-m slow`); the default run checks the others and
-reads and classifies every file.
+is not valid Spectra is listed in INVALID.  Specs that take more than a second to
+check are marked slow (`-m slow`, SLOW); the default run checks the other verdicts
+(149 of the 216 supported files).
 """
 import csv
 import json
@@ -53,14 +53,78 @@ UNSUPPORTED = {
 # `existsPred`); Spectra's own linker rejects it just the same
 INVALID = {"SYNTECH17/all_realizable/roboticarm_Robot_304.spectra": "`Pred` is not a predicate"}
 
-# the default run solves these (each well under a second); the rest, many of which take
-# tens of seconds to minutes in specc today, run with `-m slow`
-FAST = {
-    "SYNTECH15/ColorSortLTL2TAG_789_ColorSort.spectra",
-    "SYNTECH15/ColorSortLTL2_621_ColorSort_fixed.spectra",
-    "SYNTECH15/ColorSortLTL3_621_ColorSort_fixed.spectra",
-    "SYNTECH15/ColorSortLTLTAG_788_ColorSort.spectra",
-    "SYNTECH15/unrealizable/ColorSortLTLUnrealizable1_790_ColorSort_unrealizable.spectra",
+# the specs whose check takes over a second of specc's own phases (parse, compile,
+# fixpoint) in `python3 bench/corpus.py --families spectra` on this project's 2-core
+# machine, now or at the start of session 5, and those that took over 120 s: their
+# verdicts run with `-m slow`; the default run solves every other supported file
+SLOW = {
+    "SYNTECH15/ColorSortLTL3_682_ColorSort_fixed.spectra",
+    "SYNTECH15/ColorSortLTL3_687_ColorSort_fixed.spectra",
+    "SYNTECH15/ColorSortLTL3_688_ColorSort_fixed.spectra",
+    "SYNTECH15/V2-SelfParkingSmartCarLTL_947_AspectLTLAspect.spectra",
+    "SYNTECH15/V2-SelfParkingSmartCarLTL_965_AspectLTLAspect.spectra",
+    "SYNTECH15/V3-SelfParkingSmartCarLTL_943_AspectLTLAspect.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttleWithTechnicalJob_275.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_158.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_160.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_161.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_214.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_221.spectra",
+    "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_242.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_120.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_156.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_181.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_318.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_55.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_71.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_Elevator_80.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_beckup_Elevator_118.spectra",
+    "SYNTECH17/all_realizable/Elevator_cmp_beckup_Elevator_72.spectra",
+    "SYNTECH17/all_realizable/ExitModule_ParkingSpec_194.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpecNoManualWithButtonRealizable_286.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpecNoManualWithOutButtonRealizable_286.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_148.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_151.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_197.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_202.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_209.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_210.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_211.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_212.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_248.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_254.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_257.spectra",
+    "SYNTECH17/all_realizable/SimpleVehicle_VehicleSpec_272.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_122.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_226.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_228.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_229.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_230.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_233.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_235.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_236.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_237.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_238.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_241.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_256.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_289.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_313.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_76.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_82.spectra",
+    "SYNTECH17/all_realizable/roboticarm_Robot_87.spectra",
+    "SYNTECH17/all_realizable/trunk_spectraExperiments_Elevator_cmp_Elevator_281.spectra",
+    "SYNTECH17/all_realizable/trunk_spectraExperiments_Elevator_cmp_Elevator_314.spectra",
+    "SYNTECH17/all_unrealizable/AirportShuttleProject_AirportShuttle1_AirportShuttleWithTechnicalJobUnrealizable_283.spectra",
+    "SYNTECH17/all_unrealizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_143.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_58.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_59.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_60.spectra",
+    "SYNTECH17/all_unrealizable/Elevator_cmp_Elevator_62.spectra",
+    "SYNTECH17/all_unrealizable/SimpleVehicle_VehicleSpecNoManualWithButtonUnealizable_286.spectra",
+    "SYNTECH17/all_unrealizable/SimpleVehicle_VehicleSpecNoManualWithOutButtonUnealizable_286.spectra",
+    "SYNTECH17/all_unrealizable/SimpleVehicle_VehicleSpec_139.spectra",
+    "SYNTECH17/all_unrealizable/roboticarm_Robot_224.spectra",
+    "SYNTECH17/all_unrealizable/roboticarm_Robot_312.spectra",
 }
 # a stated verdict the spec's own text contradicts: its monitor `currentFloor`
 # (`G floor1 <-> currentFloor = 1`, ...) has no value between floors, so the lift may
@@ -124,7 +188,7 @@ def _params():
     for path, verdict in ROWS:
         if path in UNSUPPORTED or path in INVALID:
             continue
-        marks = [] if path in FAST else [pytest.mark.slow]
+        marks = [pytest.mark.slow] if path in SLOW else []
         if path in DISAGREE:
             marks.append(pytest.mark.xfail(strict=True, reason=DISAGREE[path]))
         yield pytest.param(path, verdict, marks=marks, id=path.split("/")[-1])
@@ -132,7 +196,7 @@ def _params():
 
 @pytest.mark.parametrize("path,verdict", list(_params()))
 def test_verdict_agrees_with_spectra(path, verdict):
-    sol = solve(compile_spec(_read(path)), init="forall-exists")
+    sol = solve(compile_spec(_read(path)), init="forall-exists", keep_iterates=False)
     assert ("realizable" if sol.realizable else "unrealizable") == verdict
 
 
