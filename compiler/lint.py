@@ -37,7 +37,7 @@ from __future__ import annotations
 import dataclasses
 
 from specc.lang import ast as A
-from specc.lang.errors import Diagnostic, Location
+from specc.lang.errors import Diagnostic, Location, inside
 
 from . import ir
 from .bdd import Node
@@ -52,12 +52,6 @@ def owner_word(side: str) -> str:
     return "assumption" if side == "env" else "guarantee"
 
 
-def _inside(loc: Location, outer: Location) -> bool:
-    return bool(loc.line and outer.line and outer.end_line
-                and (outer.line, outer.column) <= (loc.line, loc.column)
-                <= (outer.end_line, outer.end_column))
-
-
 def _title(c: Constraint) -> str:
     """How a message names the property a constraint comes from: `guarantee `safe``, or
     `the guarantee` when it has no name of its own (the location says which)."""
@@ -70,7 +64,7 @@ def _title(c: Constraint) -> str:
 def _where(c: Constraint) -> Location:
     """The conjunct's own text when it lies inside the property, else the property."""
     loc = getattr(c.formula, "loc", None)
-    if loc is not None and _inside(loc, c.loc):
+    if loc is not None and inside(loc, c.loc):
         return loc
     return c.loc
 
@@ -79,7 +73,7 @@ def _occurrences(f: ir.Formula, within: Location) -> list:
     """Current-value variable nodes of `f` written inside `within`, in source order."""
     seen: dict[int, object] = {}
     for x in ir.walk(f):
-        if isinstance(x, (ir.BVar, ir.IVar)) and not x.nxt and _inside(x.loc, within):
+        if isinstance(x, (ir.BVar, ir.IVar)) and not x.nxt and inside(x.loc, within):
             seen.setdefault(id(x), x)
     return sorted(seen.values(), key=lambda x: (x.loc.line, x.loc.column))
 

@@ -36,7 +36,7 @@ monitor's block in `Spec.monitors`).
 """
 from __future__ import annotations
 
-from specc.lang.errors import Diagnostic, Location
+from specc.lang.errors import Diagnostic, Location, inside
 
 from .bitblast import Blaster
 from .symbols import Variable
@@ -44,12 +44,6 @@ from .symbols import Variable
 __all__ = ["incomplete_monitors"]
 
 _SHOWN = 4  # values in a headline
-
-
-def _inside(loc: Location, outer: Location) -> bool:
-    return bool(loc.line and outer.line and outer.end_line
-                and (outer.line, outer.column) <= (loc.line, loc.column)
-                <= (outer.end_line, outer.end_column))
 
 
 def _values(game, bits: dict, variables: list[Variable], primed: bool) -> str:
@@ -97,7 +91,7 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     for name, span in monitors:
         mine = [v for v in game.variables if v.owner == "sys" and (
-            v.name == name or v.name.startswith(name + "[") or _inside(v.loc, span))]
+            v.name == name or v.name.startswith(name + "[") or inside(v.loc, span))]
         # the rest of the spec: its initial conditions, and its safety constraints that
         # read no next value and only variables the monitor reads (the states they
         # allow there).  Everything is kept to those variables: the whole relation
@@ -108,7 +102,7 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
         rest: list = []
         primed = set(nexts)
         for c, u in zip(game.spec.constraints, bdds):
-            own = c.side == "sys" and _inside(c.loc, span)
+            own = c.side == "sys" and inside(c.loc, span)
             if c.part == "init" and c.side == "sys":
                 init, init_rest = (init & u, init_rest) if own else (init, init_rest & u)
             elif c.part == "safety" and own:

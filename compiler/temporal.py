@@ -32,7 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from specc.lang.errors import Diagnostic, Location, SpeccGR1Error, SpeccTypeError
+from specc.lang.errors import Diagnostic, Location, SpeccGR1Error, SpeccTypeError, inside
 
 from . import ir
 from .elaborate import Model, Property
@@ -70,14 +70,6 @@ class GR1Spec:
     @property
     def monitors(self) -> list[Variable]:
         return [v for v in self.variables if v.monitor]
-
-
-def _inside(loc: Location, outer: Location) -> bool:
-    """`loc` lies within the text span `outer` (a define or a `ts.label` expands text
-    written elsewhere)."""
-    return bool(loc.line and outer.line and outer.end_line
-                and (outer.line, outer.column) <= (loc.line, loc.column)
-                <= (outer.end_line, outer.end_column))
 
 
 def _is_state(f) -> bool:
@@ -151,7 +143,7 @@ class _Classifier:
         """A located GR(1) error: `msg` is the headline (what to change, short: issue 12),
         `note` the one line after it (why); the story is E050's explanation."""
         p = self.current
-        if p is not None and p.loc.line and not _inside(loc, p.loc):  # text of a define or
+        if p is not None and p.loc.line and not inside(loc, p.loc):  # text of a define or
             loc = p.loc  # a ts label: point at the property that uses it
         return SpeccGR1Error(msg, loc, source=self.model.source, note=note)
 
@@ -159,7 +151,7 @@ class _Classifier:
         """The user's own text of `node`, when it is written on one line inside the
         property being classified (not in a define elsewhere)."""
         loc, prop = getattr(node, "loc", None), self.current
-        if loc is None or prop is None or not _inside(loc, prop.loc) or loc.end_line != loc.line:
+        if loc is None or prop is None or not inside(loc, prop.loc) or loc.end_line != loc.line:
             return None
         lines = self.model.source.split("\n")
         if not 0 < loc.line <= len(lines) or loc.end_column <= loc.column:
@@ -371,7 +363,7 @@ class _Classifier:
         inside the property's text; else the property."""
         for x in ir.walk(c.formula):
             if (isinstance(x, (ir.BVar, ir.IVar)) and x.name == name and nxt in (None, x.nxt)
-                    and _inside(x.loc, c.loc)):
+                    and inside(x.loc, c.loc)):
                 return x.loc
         return c.loc
 

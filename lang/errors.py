@@ -21,6 +21,7 @@ from .quoting import printable
 
 __all__ = [
     "Location",
+    "inside",
     "SpeccError",
     "SpeccSyntaxError",
     "SpeccNameError",
@@ -50,6 +51,14 @@ class Location:
         if self.line:
             return f"{printable(self.file)}:{self.line}:{self.column}"
         return printable(self.file)
+
+
+def inside(loc: Location, outer: Location) -> bool:
+    """`loc` lies within the text span `outer` (a define or a `ts.label` expands text
+    written elsewhere; a monitor's constraints lie in its block)."""
+    return bool(loc.line and outer.line and outer.end_line
+                and (outer.line, outer.column) <= (loc.line, loc.column)
+                <= (outer.end_line, outer.end_column))
 
 
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")

@@ -305,9 +305,10 @@ class _Run:
         shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
         img_goal = pre.image(reach_goal) if shared else None
         while True:
-            start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
-            img_start = (img_goal | pre.image(prime(y)) if y != b.false else img_goal) \
-                if shared else None
+            if shared:
+                img_start = img_goal | pre.image(prime(y)) if y != b.false else img_goal
+            else:
+                start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
             y_new = y
             xs_r = []
             for i, nj in enumerate(self.not_je):
