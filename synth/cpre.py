@@ -99,7 +99,7 @@ class ControllablePre:
 
         With `env_in_image` the image may instead be rho_e & exists y'. (rho_s & T),
         with rho_e's conjuncts among the clusters: where the environment's moves are few it
-        is much the smaller (SYNTECH's elevators and shuttles: the fixpoint 4-7x
+        is much the smaller (SYNTECH's elevators and shuttles: the fixpoint about 4x
         faster), where they are many it is the larger.  Which it is cannot be told
         from the relations, so the first `PROBE_CALLS` calls compute both and compare
         their sizes (node counts, so the choice is the same on every run; the probe

@@ -57,14 +57,16 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   (!J^e_i & X'): E of the first part is computed once per call, E(Y') once per Y
   step, and each X step computes only E(!J^e_i & X') and joins them.  The same
   cpre calls and the same sets; on the SYNTECH specs with many assumption goals
-  (SimpleVehicle, 19) it more than halves the fixpoint's time.
+  (SimpleVehicle, 19) the fixpoint takes about a third less (`python3
+  bench/gr1.py --files SPEC --ablation`).
 
 - `env_in_image`: the image computed with rho_e among the clusters, rho_e &
   exists y'. (rho_s & T), which the environment's half reads only where rho_e
   holds; chosen by comparing both images' sizes on the first calls
   (`ControllablePre.image`).  On SYNTECH's elevators and shuttles, whose
-  environment moves are few, the fixpoint is 4-7x faster; elsewhere the probe
-  keeps the image without rho_e.
+  environment moves are few, the fixpoint is about 4x faster (Elevator_cmp_156,
+  AirportShuttleWithTechnicalJob_275; `bench/gr1.py --files SPEC --ablation`);
+  elsewhere the probe keeps the image without rho_e.
 
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
