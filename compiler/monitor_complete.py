@@ -26,9 +26,10 @@ What it leaves out is Spectra's second half proper: a move after which the monit
 has no next value, such as `goingUp <-> next(h) = h + 1` at the top of `h`'s range.
 Such a monitor restricts the system's moves, which is usually meant (the same specs
 forbid going up at the top floor in a guarantee), and on the SYNTECH corpus it
-warns on many realizable specs.  Both checks cost a few BDD operations over the variables the monitor reads, not a
-step of the game (and leave no garbage of that size behind, which would change when
-CUDD reorders during the fixpoint).  A state is shown over the fewest variables that make it fail.
+warns on many realizable specs.  Both checks cost a few BDD operations over the
+variables the monitor reads, not a step of the game (and leave no garbage of that
+size behind, which would change when CUDD reorders during the fixpoint).  A state
+is shown over the fewest variables that make it fail.
 
 The monitor's constraints are the guarantees written inside its `monitor` block,
 with the past-time variables translated from it (the importer records each
@@ -47,12 +48,13 @@ _SHOWN = 4  # values in a headline
 
 
 def _values(game, bits: dict, variables: list[Variable], primed: bool) -> str:
+    """`name=value, ...` for those of `variables` that `bits` assigns (`Game.decode`)."""
+    values = game.decode(bits, primed=primed)
     shown = []
     for v in variables:
-        names = v.next_bits if primed else v.bits
-        if all(n in bits for n in names):
-            value = v.decode(bits, primed=primed)
-            shown.append(f"{v.name}={str(value).lower() if v.kind == 'bool' else value}")
+        if v.name in values:
+            x = values[v.name]
+            shown.append(f"{v.name}={str(x).lower() if v.kind == 'bool' else x}")
     return ", ".join(shown)
 
 
@@ -87,6 +89,7 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
     if len(bdds) != len(game.spec.constraints):
         return []
     nexts = game.xp + game.yp
+    primed = set(nexts)
     bl = Blaster(b, {v.name: v for v in game.variables})
     out: list[Diagnostic] = []
     for name, span in monitors:
@@ -100,7 +103,6 @@ def incomplete_monitors(game, monitors) -> list[Diagnostic]:
         init, trans = b.true, b.true
         init_rest = game.env_init & game.dom
         rest: list = []
-        primed = set(nexts)
         for c, u in zip(game.spec.constraints, bdds):
             own = c.side == "sys" and inside(c.loc, span)
             if c.part == "init" and c.side == "sys":
