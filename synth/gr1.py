@@ -44,7 +44,9 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   synthesis and related algorithms", Acta Informatica 57, 2020: early fixpoint
   detection): with `x_from_z` every X, so every Y, lies inside Z, so an
   iterate Y = Z is the fixpoint of mu Y; the confirming step is skipped.
-  The iterates kept are the same.
+  The iterates kept are the same.  When no iterates are kept, a Y step also
+  stops at the first environment goal whose X brings Y up to Z: the rest
+  cannot add to it (genbuf_40: 1038 to 961 cpre calls).
 - `skip_stable` (with `gauss_seidel`): a goal j whose Y_j, computed at the
   current Z, was Z itself is not computed again until Z changes: Y_j(Z) = Z
   would come out again.  Z has converged once every goal is stable (each is
@@ -305,6 +307,7 @@ class _Run:
         # three environment goals on; with two (the AMBA and GenBuf instances) joining
         # the images cost more than it saved (bench/gr1.py --ablation)
         shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
+        early_z = eng.early_y and eng.x_from_z and not keep
         img_goal = pre.image(reach_goal) if shared else None
         while True:
             if shared:
@@ -344,6 +347,8 @@ class _Run:
                 if keep:
                     xs_r.append(x)
                 y_new = y_new | x
+                if early_z and y_new == z:
+                    break  # Y = Z already: the other environment goals cannot add to it
             if y_new == y:
                 break
             y = y_new
