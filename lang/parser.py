@@ -14,9 +14,21 @@ import difflib
 from functools import lru_cache
 from importlib import resources
 
-from lark import Lark, Token, Transformer, Tree, v_args
-from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
-                             UnexpectedToken, VisitError)
+import sys
+
+# lark imports the `regex` module whenever it is installed, though it uses it only for
+# a parser built with `regex=True` (ours is not): about 10 ms of `specc check`'s start-up
+# (issue 13).  It is hidden while lark loads, and only if nothing has loaded it already.
+_REGEX_HIDDEN = "regex" not in sys.modules
+if _REGEX_HIDDEN:
+    sys.modules["regex"] = None  # type: ignore[assignment]  # `import regex` fails
+try:
+    from lark import Lark, Token, Transformer, Tree, v_args
+    from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
+                                 UnexpectedToken, VisitError)
+finally:
+    if _REGEX_HIDDEN:
+        del sys.modules["regex"]
 
 from . import ast as A
 from .errors import Location, SpeccError, SpeccSyntaxError

@@ -31,11 +31,13 @@ from specc.synth import DEFAULT_INIT, InitSemantics  # loaded by specc.cli alrea
 __all__ = ["add_parser", "run_command", "replay_command", "PLANTS", "RandomPlant"]
 
 PLANTS = ("hsr-sim", "sea-hop", "random", "counter")
+# specc.runtime.POLICIES, written out: importing the runtime for the parser's choices
+# loaded the HSR simulation and its plotting for every command, `check` included
+# (start-up, issue 13); tests/test_startup.py checks that the two agree
+POLICIES = ("stop", "hold", "recover")
 
 
 def add_parser(sub, common_options, parser_class) -> None:
-    from specc.runtime import POLICIES
-
     from specc.cli import examples
     from specc.controllers import CONTROLLER_FORMS
 

@@ -20,13 +20,14 @@ from specc.lang import lazy
 THESIS = (ROOT / "tests" / "corpus" / "slugs" / "rschloss123-reactive_syntheis"
           / "hri_reactive_synthesis" / "delivery.structuredslugs")
 # libraries `specc check` has no use for, each a noticeable share of its start-up
-HEAVY = ("networkx", "numpy", "scipy", "matplotlib", "cvxpy", "hypothesis", "PIL", "pydot")
+HEAVY = ("networkx", "numpy", "scipy", "matplotlib", "cvxpy", "hypothesis", "PIL", "pydot",
+         "regex")  # lark loads regex when installed, unused by our parser (lang/parser.py)
 # our modules `check` does not run: verifier, strategies, cores, code generation
 NOT_FOR_CHECK = ("specc.synth.verify", "specc.synth.verify_explicit", "specc.synth.strategy",
                  "specc.synth.machine", "specc.synth.contract", "specc.synth.core",
                  "specc.synth.counter", "specc.synth.minimize", "specc.synth.interpret",
                  "specc.codegen.c", "specc.codegen.python", "specc.codegen.model",
-                 "specc.compiler.monitor", "specc.testing")
+                 "specc.compiler.monitor", "specc.testing", "specc.runtime")
 LAZY_PACKAGES = ("specc.lang", "specc.compiler", "specc.synth", "specc.codegen")
 
 
@@ -58,6 +59,11 @@ def test_check_imports_nothing_it_does_not_use(spec, tmp_path):
     assert _loaded(modules, NOT_FOR_CHECK) == []
     # the modules check does use were loaded: the test would notice a broken probe
     assert {"specc.synth.gr1", "dd.cudd", "lark"} <= modules
+
+
+def test_the_cli_names_the_runtimes_policies():
+    from specc import cli_run, runtime
+    assert cli_run.POLICIES == runtime.POLICIES
 
 
 def test_version_loads_no_bdd_manager(tmp_path):
