@@ -24,12 +24,23 @@ from specc.compiler import Game
 __all__ = ["ControllablePre", "early_schedule"]
 
 
-def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000):
+def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000,
+                   join_sparse: bool = True):
     """exists `quantified`. /\\ conjuncts as a schedule (Burch, Clarke and Long): the
     conjuncts greedily merged into clusters of at most `cluster_limit` nodes (a cluster
     that would grow past it is closed), each variable of `quantified` placed right after
     the last cluster that mentions it.  (early, [(cluster, variables), ...]): `early` are
-    the variables no cluster mentions, to quantify before the first."""
+    the variables no cluster mentions, to quantify before the first.
+
+    With `join_sparse` a cluster that quantifies fewer than half the variables of
+    `quantified` it mentions is joined to the next one, whatever the size: it would leave the
+    others in the intermediate product, which then holds the target and the cluster
+    side by side.  (SYNTECH's robotic arm, `roboticarm_Robot_230`: its first cluster
+    quantified 1 of the 6 next bits it read, and the second image call had not
+    ended after five minutes; with the two joined, the whole check takes about
+    four minutes, and `Robot_235` a minute and a half.  The GenBuf instances,
+    whose first cluster quantifies 4 of about 50, are about as fast either way;
+    the jcss12 family's clusters quantify what they read and stay apart.)"""
     quantified = set(quantified)
     clusters = []
     cur = b.true
@@ -41,12 +52,27 @@ def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000):
         else:
             cur = merged
     clusters.append(cur)
+    while True:
+        last = _last_mentions(b, clusters, quantified)
+        for i in range(len(clusters) - 1 if join_sparse else 0):
+            read = len(b.support(clusters[i]) & quantified)
+            placed = sum(1 for k in last.values() if k == i)
+            if 2 * placed < read:
+                clusters[i:i + 2] = [clusters[i] & clusters[i + 1]]
+                break
+        else:
+            break
+    schedule = [(c, {v for v, k in last.items() if k == i}) for i, c in enumerate(clusters)]
+    return quantified - set(last), schedule
+
+
+def _last_mentions(b, clusters, quantified) -> dict[str, int]:
+    """Each variable of `quantified` that a cluster mentions: the last such cluster."""
     last: dict[str, int] = {}
     for k, c in enumerate(clusters):
         for v in b.support(c) & quantified:
             last[v] = k
-    schedule = [(c, {v for v, k in last.items() if k == i}) for i, c in enumerate(clusters)]
-    return quantified - set(last), schedule
+    return last
 
 
 # env_in_image: the first calls that compute both images (`ControllablePre.image`)
@@ -58,7 +84,7 @@ PROBE_GIVE_UP = 2
 
 class ControllablePre:
     def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
-                 fused: bool = True, env_in_image: bool = False):
+                 fused: bool = True, env_in_image: bool = False, join_sparse: bool = True):
         b = self.bdd = game.bdd
         self.rho_e = game.rho_env
         self.not_rho_e = ~self.rho_e
@@ -66,7 +92,7 @@ class ControllablePre:
         self.xp = game.xp
         yp = set(game.yp)
         conjuncts = list(game.sys_safety) if partitioned else [game.rho_sys]
-        self.early, self.schedule = early_schedule(b, conjuncts, yp, cluster_limit)
+        self.early, self.schedule = early_schedule(b, conjuncts, yp, cluster_limit, join_sparse)
         # with env_in_image the image may be rho_e & exists y'. (rho_s & T), the target
         # conjoined with rho_e first: `finish` reads an image only where rho_e holds,
         # so either gives the same cpre; `image` picks one
@@ -79,7 +105,7 @@ class ControllablePre:
             self._probe = [0, 0, 0]  # calls, summed image sizes without and with rho_e
             self.env_in_image = None  # not decided yet
             envs = list(game.env_safety) if partitioned else [self.rho_e]
-            self._merged = (envs + conjuncts, yp, cluster_limit)
+            self._merged = (envs + conjuncts, yp, cluster_limit, join_sparse)
 
     @property
     def clusters(self) -> int:

@@ -70,6 +70,13 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   AirportShuttleWithTechnicalJob_275; `bench/gr1.py --files SPEC --ablation`);
   elsewhere the probe keeps the image without rho_e.
 
+- `join_sparse` (with `partitioned`): a cluster that quantifies fewer than half
+  the next-output bits it reads is joined to the next (`cpre.early_schedule`).
+  SYNTECH's robotic arm (`roboticarm_Robot_230`, `_235`), whose first cluster
+  quantified 1 of the 6 it read, had not ended its second image call after five
+  minutes without it, and checks in about four with it (`specc check
+  --no-deadlock-check SPEC`).
+
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
 """
@@ -116,6 +123,7 @@ class Engine:
     skip_stable: bool = True  # only with gauss_seidel (Z changes per goal)
     shared_image: bool = True  # exists y'. rho_s & (J_j & Z' | Y') once per Y step
     env_in_image: bool = True  # rho_e in the image's clusters, where that is smaller
+    join_sparse: bool = True  # a cluster that quantifies little is joined to the next
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -131,7 +139,8 @@ ENGINES = {
     # and before the later ones: compose for primes, no early detection, no skipped goals
     "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
-                       skip_stable=False, shared_image=False, env_in_image=False),
+                       skip_stable=False, shared_image=False, env_in_image=False,
+                       join_sparse=False),
 }
 
 
@@ -265,7 +274,7 @@ class _Run:
     def __init__(self, game: Game, eng: Engine):
         self.game, self.eng = game, eng
         self.pre = ControllablePre(game, partitioned=eng.partitioned, fused=eng.fused,
-                                   env_in_image=eng.env_in_image)
+                                   env_in_image=eng.env_in_image, join_sparse=eng.join_sparse)
         self.js = [u for _n, u in game.sys_justice]
         self.not_je = [~u for _n, u in game.env_justice]
         self.old_x: dict[tuple[int, int, int], object] = {}

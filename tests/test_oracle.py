@@ -36,7 +36,8 @@ VARIANTS = ({"recycle": True}, {"partitioned": False}, {"keep_iterates": False},
             {"engine": "baseline"}, {"engine": "baseline", "recycle": False},
             *({"engine": Engine(**{switch: False})}
               for switch in ("fused", "lazy_iterates", "gauss_seidel", "x_from_z", "swap_prime",
-                             "early_y", "skip_stable", "shared_image", "env_in_image")))
+                             "early_y", "skip_stable", "shared_image", "env_in_image",
+                             "join_sparse")))
 
 assert tuple(oracle.SEMANTICS) == tuple(SEMANTICS)
 
