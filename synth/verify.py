@@ -94,15 +94,18 @@ class _Loop:
         self.rings: list = []
         self.reach = b.false
 
+    # Both rename by variable swap (`rename_disjoint`): a set of states reads no next
+    # bit and an image no current one, so swapping is renaming, and far cheaper than
+    # composition (synt15_14's fairness check, 6,900 calls: 6.2 s of renaming to 3.7).
     def post(self, s, t=None):
         """States reached in one step from s: exists s. s & T, renamed to current."""
         t = self.t if t is None else t
-        return self.b.rename(self.b.and_exists(s, t, self.cur), self.to_cur)
+        return self.b.rename_disjoint(self.b.and_exists(s, t, self.cur), self.to_cur)
 
     def pre(self, s, t=None):
         """States with a step into s: exists s'. T & s'."""
         t = self.t if t is None else t
-        return self.b.and_exists(t, self.b.rename(s, self.to_next), self.nxt)
+        return self.b.and_exists(t, self.b.rename_disjoint(s, self.to_next), self.nxt)
 
     def explore(self, start) -> None:
         """Reach = mu R. start | post(R), keeping the breadth-first rings."""
@@ -293,12 +296,12 @@ def _emerson_lei(loop: _Loop, tj, accept: list):
         znew = z
         for acc in accept:
             hit = z & loop.pre(z, tj & acc)  # a step of acc_i that stays in Z
-            y = hit
-            while True:
-                ynew = hit | (z & loop.pre(y, tj))
-                if ynew == y:
-                    break
-                y = ynew
+            # mu Y by frontiers: pre distributes over union, so each step needs the
+            # predecessors of the states new in the last one only
+            y = frontier = hit
+            while frontier != b.false:
+                frontier = z & loop.pre(frontier, tj) & ~y
+                y |= frontier
             znew &= y
         if znew == z:
             return z
