@@ -2,7 +2,7 @@
 
     python bench/gr1.py [--instances synt15_10,genbuf_20,...] [--large] [--timeout S]
                         [--files PATH,...] [--baseline | --no-baseline] [--ablation]
-                        [--json FILE]
+                        [--synth] [--json FILE]
 
 Each instance of `tests/corpus/gr1experiments/` named (default: `DEFAULT`; with
 `--large` also `LARGE`: synt15_64, genbuf_40/65/100, jcss12_10, minutes each), and
@@ -26,6 +26,11 @@ the CLI names whole configurations only), so that each technique's gain shows in
 the same run: the fixpoint's CPU time (less disturbed by a loaded machine than
 wall time) and cpre calls.  Never part of the tests: timings depend on the machine;
 say the load (printed in the header) beside every figure.
+
+`--synth` adds, per instance, `specc synth FILE --emit python --form symbolic`
+with the default engine (a whole process, as a user runs it): its wall time,
+peak memory and the phases it prints (fixpoint, extract, verify, emit), so that
+the cost of a verified controller shows beside the cost of the verdict.
 """
 from __future__ import annotations
 
@@ -34,6 +39,7 @@ import dataclasses
 import json
 import os
 import pathlib
+import re
 import shutil
 import signal
 import subprocess
@@ -93,6 +99,20 @@ def specc(path: pathlib.Path, engine: str, timeout: float) -> dict:
     r["verdict"] = {True: "real", False: "unreal"}.get(info.get("realizable"), "?")
     for k in ("cpre_calls", "reorderings", "peak_live_nodes"):
         r[k] = stats.get(k)
+    return r
+
+
+def synth(path: pathlib.Path, timeout: float) -> dict:
+    """`specc synth --emit python --form symbolic` as a whole process; the phases from
+    its "time" line (seconds by name)."""
+    out = pathlib.Path(os.environ.get("TMPDIR", "/tmp")) / f"specc-bench-{os.getpid()}.py"
+    try:
+        r = run([sys.executable, "-m", "specc", "synth", str(path), "--emit", "python",
+                 "--form", "symbolic", "-o", str(out)], timeout, merge=True)
+    finally:
+        out.unlink(missing_ok=True)
+    m = re.search(r"^time\s+[\d.]+ s \(([^)]*)\)", r.pop("out"), re.M)
+    r["phases"] = {k: float(v) for k, v in re.findall(r"(\w+) ([\d.]+)", m.group(1))} if m else {}
     return r
 
 
@@ -165,6 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--files", default="", metavar="PATH,...",
                     help="also these spec files (any input format), e.g. the slowest "
                     "Spectra specs of bench/corpus.py")
+    ap.add_argument("--synth", action="store_true",
+                    help="also `specc synth --form symbolic` (extract, verify, emit)")
     ap.add_argument("--json", default=None, metavar="FILE", help="also write the rows as JSON")
     args = ap.parse_args(argv)
     binary = slugs_binary()
@@ -196,6 +218,12 @@ def main(argv: list[str] | None = None) -> int:
               f"{_cell(old, args.timeout)} {_engine_cells(old)}  {ratio}   "
               f"{_cell(sl, args.timeout)}", flush=True)
         row = {"instance": name, "default": new, "baseline": old, "slugs": sl}
+        if args.synth:
+            row["synth"] = sy = synth(path, args.timeout)
+            ph = ", ".join(f"{k} {v:.2f}" for k, v in sy["phases"].items()
+                           if k in ("fixpoint", "extract", "verify", "emit"))
+            status = "" if sy["code"] == 0 or sy["timeout"] else f" exit {sy['code']}"
+            print(f"    synth {_cell(sy, args.timeout)}{status}  ({ph})", flush=True)
         if args.ablation:
             row["ablation"] = {}
             for label, r in ablation(path, args.timeout):
