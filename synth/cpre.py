@@ -52,16 +52,9 @@ def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000,
         else:
             cur = merged
     clusters.append(cur)
-    while True:
-        last = _last_mentions(b, clusters, quantified)
-        for i in range(len(clusters) - 1 if join_sparse else 0):
-            read = len(b.support(clusters[i]) & quantified)
-            placed = sum(1 for k in last.values() if k == i)
-            if 2 * placed < read:
-                clusters[i:i + 2] = [clusters[i] & clusters[i + 1]]
-                break
-        else:
-            break
+    while join_sparse and (i := _sparse(b, clusters, quantified)) is not None:
+        clusters[i:i + 2] = [clusters[i] & clusters[i + 1]]
+    last = _last_mentions(b, clusters, quantified)
     schedule = [(c, {v for v, k in last.items() if k == i}) for i, c in enumerate(clusters)]
     return quantified - set(last), schedule
 
@@ -73,6 +66,17 @@ def _last_mentions(b, clusters, quantified) -> dict[str, int]:
         for v in b.support(c) & quantified:
             last[v] = k
     return last
+
+
+def _sparse(b, clusters, quantified) -> int | None:
+    """The first cluster but the last that quantifies fewer than half the variables of
+    `quantified` it mentions (`early_schedule`, join_sparse), or None."""
+    last = _last_mentions(b, clusters, quantified)
+    for i, c in enumerate(clusters[:-1]):
+        placed = sum(1 for k in last.values() if k == i)
+        if 2 * placed < len(b.support(c) & quantified):
+            return i
+    return None
 
 
 # env_in_image: the first calls that compute both images (`ControllablePre.image`)
