@@ -46,7 +46,7 @@ import graphviz
 from specc.lang.errors import SpeccError
 from specc.lang.quoting import printable
 from specc.compiler import Game, Variable
-from specc.synth.machine import Machine, as_machine
+from specc.synth.machine import Machine, as_machine, value_order
 
 from .slugs_json import stamp
 
@@ -72,9 +72,6 @@ def _text(value) -> str:
     reads as a DOT escape (`\\n`, `\\N`, `\\G`)."""
     return printable(str(value)).replace("\\", "\\\\").replace('"', '\\"')
 
-
-def _order(key: tuple) -> tuple:
-    return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
 
 
 def _literal(var: Variable, value) -> str:
@@ -116,7 +113,7 @@ def _cubes(variables: list[Variable], keys: list[tuple]) -> list[tuple]:
                 for rest, g in groups.items():
                     union = frozenset().union(*(c[pos] for c in g))
                     cubes.append(rest[:pos] + (union,) + rest[pos:])
-    return sorted(cubes, key=lambda c: [sorted(_order(tuple(s))) for s in c])
+    return sorted(cubes, key=lambda c: [sorted(value_order(tuple(s))) for s in c])
 
 
 def _cube_text(variables: list[Variable], cube: tuple) -> str:
@@ -129,7 +126,7 @@ def _cube_text(variables: list[Variable], cube: tuple) -> str:
 
 
 def _inputs_text(shown: list[Variable], dicts: Sequence[Mapping]) -> str:
-    keys = sorted({tuple(d[v.name] for v in shown) for d in dicts}, key=_order)
+    keys = sorted({tuple(d[v.name] for v in shown) for d in dicts}, key=value_order)
     if len(keys) == 1:
         return _valuation(shown, dict(zip([v.name for v in shown], keys[0])))
     return NL.join(_cube_text(shown, c) for c in _cubes(shown, keys))

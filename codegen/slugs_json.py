@@ -43,7 +43,7 @@ import json
 
 from specc.compiler import Game, Variable
 from specc.synth.initial import InitSemantics
-from specc.synth.machine import Machine, State, Transition, as_machine, breadth_first
+from specc.synth.machine import Machine, State, Transition, as_machine, breadth_first, value_order
 
 __all__ = ["to_slugs_json", "from_slugs_json", "slugs_bit_names", "spec_digest", "stamp"]
 
@@ -87,9 +87,6 @@ def _bits(var: Variable, value) -> list[int]:
     return [int(enc[b]) for b in var.bits]
 
 
-def _order(key: tuple) -> tuple:
-    return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
-
 
 def _unfold(machine: Machine) -> tuple[list[dict], list[int], list[list[int]], list[int]]:
     """Slugs nodes of a minimised machine: (class, last inputs), breadth-first from the reset.
@@ -102,12 +99,12 @@ def _unfold(machine: Machine) -> tuple[list[dict], list[int], list[list[int]], l
         return tuple(d[i] for i in inputs)
 
     starts = sorted(((key(d), c) for c, s in enumerate(machine.states) for d in s.initial_inputs),
-                    key=lambda s: (_order(s[0]), s[1]))
+                    key=lambda s: (value_order(s[0]), s[1]))
 
     def moves(pair):
         c, _k = pair
         return [(t, kk) for kk, t in sorted(((key(d), t.target) for t in machine.transitions[c]
-                                             for d in t.inputs), key=lambda m: _order(m[0]))]
+                                             for d in t.inputs), key=lambda m: value_order(m[0]))]
 
     ids = breadth_first(((c, k) for k, c in starts), moves)
     initial = [ids[c, k] for k, c in starts]

@@ -44,10 +44,17 @@ if TYPE_CHECKING:  # networkx is imported by `to_networkx` only: `specc check` n
     import networkx as nx
 
 __all__ = ["Machine", "State", "Transition", "Size", "Sizes", "Value", "Valuation", "as_machine",
-           "breadth_first", "Progress"]
+           "breadth_first", "Progress", "value_order"]
 
 Value = bool | int | str  # a spec value: a Boolean, an integer or an enumeration name
 Valuation = Mapping[str, Value]  # variable name -> value
+
+
+def value_order(key: tuple) -> tuple:
+    """A sort key for a tuple of spec values: numbers (Booleans among them) before
+    enumeration names, each in its own order (they do not compare with each other)."""
+    return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
+
 # what the builders and checkers of machines report while they run, for a progress
 # line: progress(unit, done, total or None), e.g. ("transitions", 12000, 57000)
 Progress = Callable[[str, int, int | None], None]

@@ -57,7 +57,8 @@ import logging
 from collections import defaultdict, deque
 from dataclasses import dataclass
 
-from .machine import Machine, Size, Sizes, State, Transition, as_machine, breadth_first
+from .machine import (Machine, Size, Sizes, State, Transition, as_machine, breadth_first,
+                      value_order)
 
 __all__ = ["minimize", "check_equivalent", "MachinesDiffer", "size", "size_report"]
 
@@ -72,10 +73,6 @@ class MachinesDiffer(ValueError):
         super().__init__(message)
         self.trace = trace
 
-
-def _order(key: tuple) -> tuple:
-    """A sort key for a tuple of spec values (bools, ints, enum names)."""
-    return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
 
 
 @dataclass
@@ -155,7 +152,7 @@ def _coarsest(view: _View, held: dict) -> dict:
         for v in blocks[s]:
             for a, u in inverse[v]:
                 pre[a].append(u)
-        for a in sorted(pre, key=_order):
+        for a in sorted(pre, key=value_order):
             hit: dict = defaultdict(list)
             for u in pre[a]:
                 hit[block_of[u]].append(u)
@@ -204,11 +201,11 @@ def minimize(machine: Machine, *, hide: tuple[str, ...] | list[str] = (),
     rep = {b: ns[0] for b, ns in members.items()}  # graph order: the first member
 
     # canonical numbering: breadth-first from the reset, successors in input order
-    resets = sorted(view.resets, key=lambda r: (_order(r[0]), position[r[1]]))
+    resets = sorted(view.resets, key=lambda r: (value_order(r[0]), position[r[1]]))
 
     def successors(b):
         moves = view.out[rep[b]]
-        return [block_of[moves[a]] for a in sorted(moves, key=_order)]
+        return [block_of[moves[a]] for a in sorted(moves, key=value_order)]
 
     number = breadth_first((block_of[n] for _key, n in resets), successors)
     for n in view.nodes:  # classes not reachable from a reset (not in an `explicit` machine)
@@ -223,17 +220,17 @@ def minimize(machine: Machine, *, hide: tuple[str, ...] | list[str] = (),
         initial_inputs[block_of[n]].add(key)
     # several initial states may share reset inputs (forall-forall): every one stays
     # initial, and `reset` records the one a controller starts in, as in the original
-    reset = tuple((dict(zip(inputs, k)), number[chosen[k]]) for k in sorted(chosen, key=_order))
+    reset = tuple((dict(zip(inputs, k)), number[chosen[k]]) for k in sorted(chosen, key=value_order))
     states, trans = [], []
     for b in sorted(number, key=number.__getitem__):
         ns = sorted(members[b], key=position.__getitem__)
         goals = sorted({g for n in ns for g in machine.states[n].goals})
-        init = tuple(dict(zip(inputs, k)) for k in sorted(initial_inputs.get(b, ()), key=_order))
+        init = tuple(dict(zip(inputs, k)) for k in sorted(initial_inputs.get(b, ()), key=value_order))
         states.append(State(dict(zip(outputs, view.held[rep[b]])), tuple(goals), bool(init), init,
                             tuple(ns)))
         by_target: dict = defaultdict(list)
         moves = view.out[rep[b]]
-        for a in sorted(moves, key=_order):
+        for a in sorted(moves, key=value_order):
             by_target[number[block_of[moves[a]]]].append(dict(zip(inputs, a)))
         trans.append(tuple(Transition(t, tuple(by_target[t])) for t in sorted(by_target)))
     m = Machine(spec=machine.spec, init=machine.init,
@@ -275,7 +272,7 @@ def check_equivalent(a: Machine, b: Machine, *, outputs: list[str] | None = None
     for k, n in vb.resets:
         rb[k].append(n)
     if set(ra) != set(rb):
-        only = sorted(set(ra) ^ set(rb), key=_order)[0]
+        only = sorted(set(ra) ^ set(rb), key=value_order)[0]
         side = "the first" if only in ra else "the second"
         raise MachinesDiffer(f"only {side} machine can be reset on {show([only])[0]}", show([only]))
 
@@ -306,10 +303,10 @@ def check_equivalent(a: Machine, b: Machine, *, outputs: list[str] | None = None
                                  f"and {dict(zip(outputs, vb.held[y]))}")
             mx, my = va.out[x], vb.out[y]
             if set(mx) != set(my):
-                extra = sorted(set(mx) ^ set(my), key=_order)[0]
+                extra = sorted(set(mx) ^ set(my), key=value_order)[0]
                 side = "the first" if extra in mx else "the second"
                 return trace([extra]), f"only {side} machine accepts the last one"
-            for k in sorted(mx, key=_order):
+            for k in sorted(mx, key=value_order):
                 q = (mx[k], my[k])
                 if q not in seen:
                     seen[q] = None
@@ -318,7 +315,7 @@ def check_equivalent(a: Machine, b: Machine, *, outputs: list[str] | None = None
         good.update(seen)
         return None
 
-    for k in sorted(ra, key=_order):
+    for k in sorted(ra, key=value_order):
         for side, mine, theirs, first in (("first", ra[k], rb[k], True),
                                           ("second", rb[k], ra[k], False)):
             for u in mine:

@@ -11,6 +11,7 @@ from specc.compiler import compile_text
 from specc.codegen import dot as dotmod
 from specc.codegen.dot import GraphvizNotFound, render, to_dot
 from specc.synth import solve
+from specc.synth.machine import value_order
 from specc.synth.minimize import minimize
 from specc.synth.strategy import explicit, extract
 
@@ -71,11 +72,11 @@ def test_cubes_cover_exactly(keys):
         def __init__(self, name, size):
             self.name, self.size = name, size
     variables = [V("p", 2), V("n", 4), V("e", 3)]
-    cubes = dotmod._cubes(variables, sorted(keys, key=dotmod._order))
+    cubes = dotmod._cubes(variables, sorted(keys, key=value_order))
     covered = []
     for c in cubes:
         covered += [(p, n, e) for p in c[0] for n in c[1] for e in c[2]]
-    assert sorted(covered, key=dotmod._order) == sorted(keys, key=dotmod._order)  # disjoint, exact
+    assert sorted(covered, key=value_order) == sorted(keys, key=value_order)  # disjoint, exact
 
 
 def test_large_machines_are_summarised():
