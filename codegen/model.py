@@ -31,6 +31,7 @@ import importlib.metadata
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from specc.compiler import cudd_manager
 from specc.lang.errors import SpeccUsageError
 from specc.lang.quoting import printable
 from specc.synth.contract import controller_schema, hidden_bits, public_inputs, value_code
@@ -269,7 +270,9 @@ def _fresh_manager():
         import dd.cudd as mod
     except ImportError:  # pragma: no cover - dd without its C extension
         import dd.autoref as mod
-    m = mod.BDD()
+        m = mod.BDD()
+    else:  # beside the solving manager, under --memory-limit: a quarter of it
+        m = cudd_manager(share=4)
     m.configure(reordering=False)
     return mod, m
 

@@ -18,7 +18,7 @@ from .evaluate import codes, compile_formula, decode, evaluate
 
 if TYPE_CHECKING:
     from . import ir
-    from .bdd import BACKENDS, BDDBackend, make_backend
+    from .bdd import BACKENDS, BDDBackend, cudd_manager, make_backend
     from .defines import parse_defines
     from .game import Game, build_game, compile_spec, compile_text
     from .monitor import Event, PropertyInfo, SpecMonitor
@@ -28,13 +28,13 @@ if TYPE_CHECKING:
 __all__ = [
     "ir", "elaborate", "classify", "build_game", "compile_spec", "compile_text",
     "Model", "Property", "GR1Spec", "Constraint", "Game", "Variable",
-    "BDDBackend", "make_backend", "BACKENDS", "parse_defines",
+    "BDDBackend", "make_backend", "cudd_manager", "BACKENDS", "parse_defines",
     "SpecMonitor", "Event", "PropertyInfo", "compile_formula", "evaluate", "codes", "decode",
 ]
 
 __getattr__, __dir__ = exports(__name__, {
     "ir": None,
-    "BACKENDS": "bdd", "BDDBackend": "bdd", "make_backend": "bdd",
+    "BACKENDS": "bdd", "BDDBackend": "bdd", "make_backend": "bdd", "cudd_manager": "bdd",
     "parse_defines": "defines",
     "Game": "game", "build_game": "game", "compile_spec": "game", "compile_text": "game",
     "Event": "monitor", "PropertyInfo": "monitor", "SpecMonitor": "monitor",

@@ -155,22 +155,33 @@ def _address_space_limit() -> int | None:
     return soft
 
 
+def cudd_manager(share: int = 2):
+    """A fresh dd.cudd manager.  Under an address-space limit (`_address_space_limit`)
+    its tables are sized for 1/(2 share) of it and CUDD's hard stop is 1/share of it, so
+    that CUDD refuses cleanly (dd raises) before an allocation fails: CUDD's handler
+    of a failed allocation ends the process with status 1, which reads as
+    "unrealizable".  `share` is 2 for the solving manager, 4 for a second manager
+    beside it (the code generator's, `codegen.model`)."""
+    from .ddimport import import_dd
+    import_dd("dd.cudd")  # without networkx: 0.15 s of start-up (ddimport.py)
+    import dd.cudd as cudd
+    limit = _address_space_limit()
+    if limit is None:
+        return cudd.BDD()
+    m = cudd.BDD(max(16 * 2**20, min(2**30, limit // (2 * share))))
+    m.configure(max_memory=limit // share)
+    return m
+
+
 class CuddBackend(_DDBackend):
     """CUDD through dd.cudd, dynamic reordering on (sifting)."""
 
     name = "cudd"
 
     def __init__(self):
-        from .ddimport import import_dd
-        import_dd("dd.cudd")  # without networkx: 0.15 s of start-up (ddimport.py)
+        super().__init__(cudd_manager())  # sized for the address-space limit, if any
         import dd.cudd as cudd
         self._cudd = cudd
-        limit = _address_space_limit()
-        if limit is None:
-            super().__init__(cudd.BDD())
-        else:  # tables sized for a quarter of it, and CUDD's own hard stop at half
-            super().__init__(cudd.BDD(max(16 * 2**20, min(2**30, limit // 4))))
-            self.bdd.configure(max_memory=limit // 2)
         self.bdd.configure(reordering=True)
 
     def and_exists(self, u, v, names):

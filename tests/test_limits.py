@@ -156,6 +156,19 @@ def test_memory_limit_ends_cleanly_with_the_bdd_sizes(tmp_path):
     assert ok.returncode == 0 and "REALIZABLE" in ok.stdout
 
 
+@pytest.mark.slow
+def test_memory_limit_in_code_generation_is_a_limit_not_a_verdict():
+    """The code generator's own manager is sized for the limit too (compiler.bdd,
+    cudd_manager): unsized, CUDD's failed allocation ended the process with status 1,
+    the exit status of an unrealizable spec.  synt15_14's emission needs about 1 GiB,
+    the rest a tenth of it (about 30 s)."""
+    spec = ROOT / "tests" / "corpus" / "gr1experiments" / "synt15" / "synt15_14.slugsin"
+    done, _took = _specc("synth", str(spec), "--emit", "python", "--form", "symbolic",
+                         "-o", os.devnull, "--memory-limit", "700M", timeout=300)
+    assert done.returncode == 4, done.stderr[-2000:]
+    assert "out of memory (--memory-limit 700 MiB) in the code generation" in done.stderr
+
+
 def test_limits_are_refused_when_malformed(capsys):
     assert main(["check", ARBITER, "--timeout", "0"]) == 2
     assert "--timeout 0: expected a positive number of seconds" in capsys.readouterr().err
