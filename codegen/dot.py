@@ -73,7 +73,6 @@ def _text(value) -> str:
     return printable(str(value)).replace("\\", "\\\\").replace('"', '\\"')
 
 
-
 def _literal(var: Variable, value) -> str:
     if var.kind == "bool":
         return _text(var.name) if value else "!" + _text(var.name)

@@ -87,7 +87,6 @@ def _bits(var: Variable, value) -> list[int]:
     return [int(enc[b]) for b in var.bits]
 
 
-
 def _unfold(machine: Machine) -> tuple[list[dict], list[int], list[list[int]], list[int]]:
     """Slugs nodes of a minimised machine: (class, last inputs), breadth-first from the reset.
 

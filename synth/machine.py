@@ -48,16 +48,15 @@ __all__ = ["Machine", "State", "Transition", "Size", "Sizes", "Value", "Valuatio
 
 Value = bool | int | str  # a spec value: a Boolean, an integer or an enumeration name
 Valuation = Mapping[str, Value]  # variable name -> value
+# what the builders and checkers of machines report while they run, for a progress
+# line: progress(unit, done, total or None), e.g. ("transitions", 12000, 57000)
+Progress = Callable[[str, int, int | None], None]
 
 
 def value_order(key: tuple) -> tuple:
     """A sort key for a tuple of spec values: numbers (Booleans among them) before
     enumeration names, each in its own order (they do not compare with each other)."""
     return tuple((0, x) if isinstance(x, (bool, int)) else (1, str(x)) for x in key)
-
-# what the builders and checkers of machines report while they run, for a progress
-# line: progress(unit, done, total or None), e.g. ("transitions", 12000, 57000)
-Progress = Callable[[str, int, int | None], None]
 
 
 @dataclass(frozen=True)

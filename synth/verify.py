@@ -290,19 +290,14 @@ def _initial_symbolic(game: Game, loop: _Loop, initial, mcur: list[str],
 
 def _emerson_lei(loop: _Loop, tj, accept: list):
     """nu Z. /\\_i mu Y. Z & ((exists s'. tj & acc_i & Z') | (exists s'. tj & Y'))."""
-    b = loop.b
     z = loop.reach
     while True:
         znew = z
         for acc in accept:
             hit = z & loop.pre(z, tj & acc)  # a step of acc_i that stays in Z
-            # mu Y by frontiers: pre distributes over union, so each step needs the
-            # predecessors of the states new in the last one only
-            y = frontier = hit
-            while frontier != b.false:
-                frontier = z & loop.pre(frontier, tj) & ~y
-                y |= frontier
-            znew &= y
+            # mu Y. hit | (Z & pre(Y)): the states of Z that reach `hit` inside Z,
+            # computed by frontiers (pre distributes over union)
+            znew &= loop.back_within(hit, z, tj)
         if znew == z:
             return z
         z = znew

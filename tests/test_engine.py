@@ -162,20 +162,19 @@ def test_a_cluster_that_quantifies_little_is_joined_to_the_next():
     the last to read only c'; the second reads a' and b' too.  Apart, the first
     would leave a' and b' in the product: joined, one cluster quantifies all three.
     Without the switch the clusters stay as the size bound made them."""
-    import sys
-    cp = sys.modules["specc.synth.cpre"]  # `specc.synth.cpre` is gr1's function
+    from specc.synth.cpre import early_schedule
     b = BACKENDS["cudd"]()
     b.declare(["a'", "b'", "c'", "d'", "x"])
     v = b.var
     first = (v("a'") | v("b'") | v("c'")) & (v("x") | v("c'"))
     second = (v("a'") | ~v("b'")) & v("d'")
     q = {"a'", "b'", "c'", "d'"}
-    early, apart = cp.early_schedule(b, [first, second], q, cluster_limit=1,
+    early, apart = early_schedule(b, [first, second], q, cluster_limit=1,
                                      join_sparse=False)
     assert [qs for _c, qs in apart] == [{"c'"}, {"a'", "b'", "d'"}] and early == set()
-    early, joined = cp.early_schedule(b, [first, second], q, cluster_limit=1)
+    early, joined = early_schedule(b, [first, second], q, cluster_limit=1)
     assert len(joined) == 1 and joined[0][1] == q and joined[0][0] == first & second
     # a cluster that quantifies what it reads stays apart (the jcss12 family's)
     third = v("c'") & v("x")
-    _e, kept = cp.early_schedule(b, [second, third], q, cluster_limit=1)
+    _e, kept = early_schedule(b, [second, third], q, cluster_limit=1)
     assert [qs for _c, qs in kept] == [{"a'", "b'", "d'"}, {"c'"}]
