@@ -13,6 +13,11 @@ With `fused` the last step, forall x'. (r | ~rho_e), is one `or_forall`
 (CUDD's and-abstract on the complements) instead of a disjunction built
 and then quantified: the disjunction is a large BDD nothing else needs.
 
+A next output that the target does not read, nor any cluster before the one that
+quantifies it, is quantified from that cluster alone before the product (`unread`):
+exists u. (T & C) = T & exists u. C.  The sets of such bits are few, so each
+narrowed cluster is kept and reused.
+
 The two halves are also offered apart (`image`, `finish`): the system's half
 distributes over disjunction, which lets the fixpoint compute it once for the part
 of a target that many cpre calls share (synth/gr1.py, `shared_image`).
@@ -86,9 +91,15 @@ PROBE_CALLS = 6
 PROBE_GIVE_UP = 2
 
 
+# unread: the clusters with bits quantified beforehand kept per cluster, the oldest
+# dropped past this many (the sets of unread bits seen are few: 3 on genbuf_40)
+NARROWED_KEPT = 8
+
+
 class ControllablePre:
     def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
-                 fused: bool = True, env_in_image: bool = False, join_sparse: bool = True):
+                 fused: bool = True, env_in_image: bool = False, join_sparse: bool = True,
+                 unread: bool = True):
         b = self.bdd = game.bdd
         self.rho_e = game.rho_env
         self.not_rho_e = ~self.rho_e
@@ -96,7 +107,8 @@ class ControllablePre:
         self.xp = game.xp
         yp = set(game.yp)
         conjuncts = list(game.sys_safety) if partitioned else [game.rho_sys]
-        self.early, self.schedule = early_schedule(b, conjuncts, yp, cluster_limit, join_sparse)
+        self.unread = unread
+        self._set_schedule(*early_schedule(b, conjuncts, yp, cluster_limit, join_sparse))
         # with env_in_image the image may be rho_e & exists y'. (rho_s & T), the target
         # conjoined with rho_e first: `finish` reads an image only where rho_e holds,
         # so either gives the same cpre; `image` picks one
@@ -115,12 +127,41 @@ class ControllablePre:
     def clusters(self) -> int:
         return len(self.schedule)
 
+    def _set_schedule(self, early, schedule) -> None:
+        self.early, self.schedule = early, schedule
+        # with `unread`: the bits a cluster's predecessors read (the target aside), and
+        # the cluster with unread bits quantified, by cluster and bits
+        support = self.bdd.support
+        self._before: list[set[str]] = []
+        seen: set[str] = set()
+        for cluster, _q in schedule:
+            self._before.append(set(seen))
+            seen |= support(cluster)
+        self._narrowed: list[dict[frozenset, object]] = [{} for _ in schedule]
+
     def _run(self, early, schedule, target):
         b = self.bdd
         r = b.exist(early, target)
-        for cluster, qvars in schedule:
+        read = b.support(target) if self.unread else None
+        for k, (cluster, qvars) in enumerate(schedule):
+            if read is not None and (unread := qvars - read - self._before[k]):
+                # exists u. (r & cluster) = r & exists u. cluster for bits u that r does
+                # not read: quantified from the cluster alone, once per set u, not again
+                # inside every and-exists (genbuf_40: 7 of the 53 next outputs are read
+                # by no Z, Y or X; the fixpoint about 2.5x faster)
+                cluster = self._narrow(k, cluster, frozenset(unread))
+                qvars = qvars - unread
             r = b.and_exists(r, cluster, qvars)
         return r
+
+    def _narrow(self, k: int, cluster, unread: frozenset):
+        kept = self._narrowed[k]
+        u = kept.get(unread)
+        if u is None:
+            u = kept[unread] = self.bdd.exist(unread, cluster)
+            if len(kept) > NARROWED_KEPT:
+                del kept[next(iter(kept))]
+        return u
 
     def image(self, target):
         """exists y'. rho_s & T: the system's half of cpre.  It distributes over
@@ -156,7 +197,7 @@ class ControllablePre:
         if with_env:
             # from now on rho_e's conjuncts are clustered with the system's (the probe
             # conjoined rho_e to the target, which builds nothing that stays alive)
-            self.early, self.schedule = early_schedule(self.bdd, *self._merged)
+            self._set_schedule(*early_schedule(self.bdd, *self._merged))
         del self._merged
 
     def finish(self, image):

@@ -77,12 +77,28 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   minutes without it, and checks in about four with it (`specc check
   --no-deadlock-check SPEC`).
 
+- `unread` (`cpre.py`): the next outputs that the target of an image does not
+  read (nor a cluster before the one that quantifies them) are quantified from that
+  cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, once per set u, instead
+  of again inside every and-exists.  GenBuf's outputs include bits no Z, Y or X
+  reads (7 of 53 on genbuf_40): its fixpoint is about twice as fast.
+
+- `spread_shapes` (with `skip_stable`): the first round takes the goals of each
+  shape in turn with the others (goal shape: the number of bits it reads and its
+  BDD's size; `_shapes`).  Once Z has settled, every goal must be computed at it once
+  more, so each goal found stable before the last goal that changes Z is work
+  thrown away; a family of like goals (GenBuf's forty senders) tends to agree,
+  and listed first it hides the one goal of another shape that changes Z (GenBuf's
+  last).  Taking shapes in turn meets that goal early: genbuf_40 961 to 553 cpre
+  calls; the listed order is kept where every goal has a shape of its own.
+
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
 """
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import time
 from dataclasses import dataclass, field
 from functools import partial
@@ -124,6 +140,8 @@ class Engine:
     shared_image: bool = True  # exists y'. rho_s & (J_j & Z' | Y') once per Y step
     env_in_image: bool = True  # rho_e in the image's clusters, where that is smaller
     join_sparse: bool = True  # a cluster that quantifies little is joined to the next
+    spread_shapes: bool = True  # goals of one shape taken in turn with the others
+    unread: bool = True  # next outputs the target does not read: out of the cluster first
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -140,7 +158,7 @@ ENGINES = {
     "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
                        skip_stable=False, shared_image=False, env_in_image=False,
-                       join_sparse=False),
+                       join_sparse=False, spread_shapes=False, unread=False),
 }
 
 
@@ -221,39 +239,40 @@ def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT,
     # changes); with skip_stable they are not computed again
     stable: set[int] = set()
     z_next, z_primed = None, None  # Z' and the Z it was primed from
+    order = run.first_order()  # the goals' indices in the order a round computes them
     while True:
         rounds += 1
         z_start = z
         z_new = game.dom
-        it = Iterates(z)
         keep = keep_iterates and not eng.lazy_iterates
+        kept: dict[int, tuple[list, list]] = {}  # goal: its Y-iterates and X-sets
         new_x: dict[tuple[int, int, int], object] = {}
-        for j, goal in enumerate(run.js):
+        for n, j in enumerate(order):
             if skip and j in stable:
                 run.skipped += 1
                 continue
             if z_primed is None or (eng.gauss_seidel and z != z_primed):
                 z_next, z_primed = run.prime(z), z  # Z already shrunk by the goals before j
-            y, ys, xs = run.goal(j, goal & z_next, z, keep, new_x)
+            y, ys, xs = run.goal(j, run.js[j] & z_next, z, keep, new_x)
             if eng.gauss_seidel:
                 y = y if eng.x_from_z else z & y  # Y inside Z already with x_from_z
                 stable = stable | {j} if y == z else set()
                 z = y
                 if skip and len(stable) == n_goals:
-                    run.skipped += n_goals - 1 - j  # the rest of the round, also stable
+                    run.skipped += n_goals - 1 - n  # the rest of the round, also stable
                     break  # every goal is a fixpoint at this Z
             else:
                 z_new &= y
             if keep:
-                it.y.append(ys)
-                it.x.append(xs)
+                kept[j] = (ys, xs)
         run.old_x = new_x
         if not eng.gauss_seidel:
             z = z_new
             z_primed = None
         if (len(stable) == n_goals) if skip else (z == z_start):
-            if keep and len(it.y) == n_goals:  # the round computed every goal at this Z
-                iterates = it
+            if keep and len(kept) == n_goals:  # the round computed every goal at this Z
+                iterates = Iterates(z, [kept[j][0] for j in range(n_goals)],
+                                    [kept[j][1] for j in range(n_goals)])
             break
         if early_stop and not check_initial(game, z, sem)[0]:
             stopped = True
@@ -274,13 +293,25 @@ class _Run:
     def __init__(self, game: Game, eng: Engine):
         self.game, self.eng = game, eng
         self.pre = ControllablePre(game, partitioned=eng.partitioned, fused=eng.fused,
-                                   env_in_image=eng.env_in_image, join_sparse=eng.join_sparse)
+                                   env_in_image=eng.env_in_image, join_sparse=eng.join_sparse,
+                                   unread=eng.unread)
         self.js = [u for _n, u in game.sys_justice]
         self.not_je = [~u for _n, u in game.env_justice]
         self.old_x: dict[tuple[int, int, int], object] = {}
         self.prime = partial(game.prime, swap=eng.swap_prime)
         self.cpre_calls = 0
         self.skipped = 0  # goals not computed (skip_stable)
+
+    def first_order(self) -> list[int]:
+        """The order of the first round: the goals as listed, or (`spread_shapes`)
+        taken in turn from their shapes (`_shapes`), so that a family of like goals
+        does not all come before the goal that differs."""
+        order = list(range(len(self.js)))
+        if self.eng.spread_shapes:
+            groups = _shapes(self.game.bdd, self.js)
+            order = [j for turn in itertools.zip_longest(*groups) for j in turn
+                     if j is not None]
+        return order
 
     def stats(self, before: dict | None) -> dict:
         """`Solution.stats`: the counts of this solve, and the manager's counters
@@ -379,6 +410,15 @@ class _Run:
             it.y.append(ys)
             it.x.append(xs)
         return it
+
+
+def _shapes(b, goals) -> list[list[int]]:
+    """The goals' indices grouped by shape (the bits a goal reads and its BDD's size),
+    groups in the order of their first goal, each in the listed order."""
+    groups: dict[tuple[int, int], list[int]] = {}
+    for j, u in enumerate(goals):
+        groups.setdefault((len(b.support(u)), u.dag_size), []).append(j)
+    return list(groups.values())
 
 
 def _last_key(old_x: dict, j: int, i: int):

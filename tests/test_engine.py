@@ -12,7 +12,7 @@ import dataclasses
 import pytest
 
 from specc.compiler import BACKENDS
-from specc.synth import pipeline
+from specc.synth import gr1, pipeline
 from specc.synth.gr1 import ENGINES, Engine, resolve_engine, solve
 
 from conftest import compile_example
@@ -178,3 +178,51 @@ def test_a_cluster_that_quantifies_little_is_joined_to_the_next():
     third = v("c'") & v("x")
     _e, kept = early_schedule(b, [second, third], q, cluster_limit=1)
     assert [qs for _c, qs in kept] == [{"a'", "b'", "d'"}, {"c'"}]
+
+
+def test_goals_of_one_shape_are_taken_in_turn_with_the_others():
+    """spread_shapes: GenBuf lists its senders' goals (one shape) before the goal that
+    changes Z last; taken in turn with it, the first round settles Z sooner and the
+    last round confirms fewer goals.  A spec whose goals all differ keeps its order."""
+    game = _game("genbuf_5")
+    run = gr1._Run(game, ENGINES["default"])
+    assert run.first_order()[:2] == [0, len(game.sys_justice) - 1]
+    on = solve(game, keep_iterates=False)
+    off = solve(game, engine=resolve_engine("default", spread_shapes=False),
+                keep_iterates=False)
+    assert on.winning == off.winning
+    assert on.stats["cpre_calls"] < off.stats["cpre_calls"], (on.stats, off.stats)
+    # where one shape's goals come first already, or all share one, the order is listed
+    for name in ("jcss12_2", "synt15_4"):
+        assert gr1._Run(_game(name), ENGINES["default"]).first_order() == [0, 1, 2, 3]
+
+
+def test_bits_the_target_does_not_read_leave_the_cluster_first():
+    """unread (cpre.ControllablePre): exists y'. (rho_s & T) with the next outputs T
+    does not read quantified from the clusters alone, once per set of such bits: the
+    same image.  On GenBuf some outputs are read by no fixpoint set, so the narrowed
+    clusters are used, and the fixpoint makes the same calls to the same sets."""
+    from specc.synth.cpre import ControllablePre
+    game = _game("genbuf_5")
+    plain, narrow = ControllablePre(game, unread=False), ControllablePre(game)
+    sol = solve(game)
+    for target in (game.prime(sol.winning), game.prime(sol.iterates.x[0][0][0]),
+                   game.sys_justice[0][1] & game.prime(sol.winning), game.bdd.true):
+        assert narrow.image(target) == plain.image(target)
+        assert narrow(target) == plain(target)
+    assert any(narrow._narrowed), "no target left a bit unread"
+    off = solve(game, engine=resolve_engine("default", unread=False))
+    assert off.stats["cpre_calls"] == sol.stats["cpre_calls"]
+    assert off.iterates.y == sol.iterates.y and off.iterates.x == sol.iterates.x
+    # a cluster with a bit that an earlier cluster reads keeps it (the product reads it)
+    b = BACKENDS["cudd"]()
+    b.declare(["a'", "b'", "x"])
+    v = b.var
+    pre = ControllablePre.__new__(ControllablePre)
+    pre.bdd, pre.unread = b, True
+    first, second = v("a'") | v("x"), b.xor(v("a'"), v("x")) & (v("b'") | v("x"))
+    pre._set_schedule(set(), [(first, set()), (second, {"a'", "b'"})])
+    target = v("x")
+    assert pre._run(pre.early, pre.schedule, target) == b.exist({"a'", "b'"},
+                                                                first & second & target)
+    assert list(pre._narrowed[1]) == [frozenset({"b'"})]
