@@ -15,8 +15,8 @@ and then quantified: the disjunction is a large BDD nothing else needs.
 
 A next output that the target does not read, nor any cluster before the one that
 quantifies it, is quantified from that cluster alone before the product (`unread`):
-exists u. (T & C) = T & exists u. C.  The sets of such bits are few, so each
-narrowed cluster is kept and reused.
+exists u. (T & C) = T & exists u. C.  The set of such bits settles after the first
+calls, so the last narrowed cluster is kept and reused.
 
 The two halves are also offered apart (`image`, `finish`): the system's half
 distributes over disjunction, which lets the fixpoint compute it once for the part
@@ -91,11 +91,6 @@ PROBE_CALLS = 6
 PROBE_GIVE_UP = 2
 
 
-# unread: the clusters with bits quantified beforehand kept per cluster, the oldest
-# dropped past this many (the sets of unread bits seen are few: 3 on genbuf_40)
-NARROWED_KEPT = 8
-
-
 class ControllablePre:
     def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
                  fused: bool = True, env_in_image: bool = False, join_sparse: bool = True,
@@ -137,31 +132,34 @@ class ControllablePre:
         for cluster, _q in schedule:
             self._before.append(set(seen))
             seen |= support(cluster)
-        self._narrowed: list[dict[frozenset, object]] = [{} for _ in schedule]
+        self._narrowed: list[tuple[frozenset, object] | None] = [None] * len(schedule)
 
     def _run(self, early, schedule, target):
         b = self.bdd
         r = b.exist(early, target)
         read = b.support(target) if self.unread else None
         for k, (cluster, qvars) in enumerate(schedule):
-            if read is not None and (unread := qvars - read - self._before[k]):
-                # exists u. (r & cluster) = r & exists u. cluster for bits u that r does
-                # not read: quantified from the cluster alone, once per set u, not again
-                # inside every and-exists (genbuf_40: 7 of the 53 next outputs are read
-                # by no Z, Y or X; the fixpoint about 2.5x faster)
-                cluster = self._narrow(k, cluster, frozenset(unread))
-                qvars = qvars - unread
+            if read is not None:
+                if unread := qvars - read - self._before[k]:
+                    # exists u. (r & cluster) = r & exists u. cluster for bits u that r
+                    # does not read: quantified from the cluster alone, not again inside
+                    # every and-exists (genbuf_40: 7 of the 53 next outputs are read by
+                    # no Z, Y or X; the fixpoint about 2x faster)
+                    cluster = self._narrow(k, cluster, frozenset(unread))
+                    qvars = qvars - unread
+                else:
+                    self._narrowed[k] = None  # nothing is left alive for it
             r = b.and_exists(r, cluster, qvars)
         return r
 
     def _narrow(self, k: int, cluster, unread: frozenset):
+        """The cluster `k` with `unread` quantified: the last such one is kept, since
+        the set settles after the first calls (genbuf_40: after 30 of 554), and only
+        that one, since each is about as large as the cluster itself."""
         kept = self._narrowed[k]
-        u = kept.get(unread)
-        if u is None:
-            u = kept[unread] = self.bdd.exist(unread, cluster)
-            if len(kept) > NARROWED_KEPT:
-                del kept[next(iter(kept))]
-        return u
+        if kept is None or kept[0] != unread:
+            kept = self._narrowed[k] = (unread, self.bdd.exist(unread, cluster))
+        return kept[1]
 
     def image(self, target):
         """exists y'. rho_s & T: the system's half of cpre.  It distributes over

@@ -225,4 +225,4 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
     target = v("x")
     assert pre._run(pre.early, pre.schedule, target) == b.exist({"a'", "b'"},
                                                                 first & second & target)
-    assert list(pre._narrowed[1]) == [frozenset({"b'"})]
+    assert pre._narrowed[1][0] == frozenset({"b'"})
