@@ -2,6 +2,7 @@
 
     python bench/gr1.py [--instances synt15_10,genbuf_20,...] [--large] [--timeout S]
                         [--files PATH,...] [--baseline | --no-baseline] [--ablation]
+                        [--switches NAME,...]
                         [--synth] [--json FILE]
 
 Each instance of `tests/corpus/gr1experiments/` named (default: `DEFAULT`; with
@@ -21,8 +22,9 @@ during the fixpoint and the manager's peak of live BDD nodes.  A process past
 `--timeout` is killed and shown as `> S`.
 
 `--ablation` adds, per instance, the default engine with each of its switches
-turned off in turn (`Engine` fields; one fresh process each, solving in process:
-the CLI names whole configurations only), so that each technique's gain shows in
+turned off in turn (`Engine` fields, or only those of `--switches`; one fresh
+process each, solving in process: the CLI names whole configurations only), so
+that each technique's gain shows in
 the same run: the fixpoint's CPU time (less disturbed by a loaded machine than
 wall time) and cpre calls.  Never part of the tests: timings depend on the machine;
 say the load (printed in the header) beside every figure.
@@ -140,11 +142,14 @@ def _solve_one(path: str, off: str) -> None:
                       **sol.stats}))
 
 
-def ablation(path: pathlib.Path, timeout: float) -> list[tuple[str, dict]]:
-    """The default engine, then with each switch that is on turned off: (label, result)."""
+def ablation(path: pathlib.Path, timeout: float,
+             only: list[str] | None = None) -> list[tuple[str, dict]]:
+    """The default engine, then with each switch that is on (of `only`, if given)
+    turned off: (label, result)."""
     from specc.synth.gr1 import ENGINES
     on = [f.name for f in dataclasses.fields(ENGINES["default"])
-          if f.name != "name" and getattr(ENGINES["default"], f.name) is True]
+          if f.name != "name" and getattr(ENGINES["default"], f.name) is True
+          and (only is None or f.name in only)]
     rows = []
     for off in ["", *on]:
         r = run([sys.executable, __file__, "--one", str(path), off], timeout)
@@ -182,6 +187,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="also run `--engine baseline` (default: yes)")
     ap.add_argument("--ablation", action="store_true",
                     help="also the default engine with each switch off (fixpoint CPU time)")
+    ap.add_argument("--switches", default="", metavar="NAME,...",
+                    help="with --ablation, turn off only these switches (Engine fields)")
     ap.add_argument("--files", default="", metavar="PATH,...",
                     help="also these spec files (any input format), e.g. the slowest "
                     "Spectra specs of bench/corpus.py")
@@ -190,6 +197,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", default=None, metavar="FILE", help="also write the rows as JSON")
     args = ap.parse_args(argv)
     binary = slugs_binary()
+    only = [n for n in args.switches.split(",") if n] or None
+    if only:
+        from specc.synth.gr1 import Engine
+        unknown = set(only) - {f.name for f in dataclasses.fields(Engine)}
+        if unknown:
+            ap.error(f"unknown switch(es): {', '.join(sorted(unknown))}")
     names = [n for n in args.instances.split(",") if n] + (list(LARGE) if args.large else [])
     paths = {n: GR1X / n.split("_")[0] / f"{n}.slugsin" for n in names}
     for f in filter(None, args.files.split(",")):
@@ -226,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"    synth {_cell(sy, args.timeout)}{status}  ({ph})", flush=True)
         if args.ablation:
             row["ablation"] = {}
-            for label, r in ablation(path, args.timeout):
+            for label, r in ablation(path, args.timeout, only):
                 cpu = "> timeout" if r["timeout"] else f"{r.get('cpu', float('nan')):.2f} s CPU"
                 print(f"    {label:<16} {cpu:>12}  {r.get('cpre_calls', '-'):>6} cpre  "
                       f"{r.get('reorderings', '-'):>4} reorderings  "

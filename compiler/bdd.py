@@ -43,6 +43,7 @@ class BDDBackend(Protocol):
     def node_count(self) -> int: ...
     def group(self, pairs: Sequence[tuple[str, str]]) -> None: ...
     def statistics(self) -> dict[str, float]: ...
+    def sift_growth(self, limit: float | None) -> float | None: ...
 
 
 class _DDBackend:
@@ -136,6 +137,12 @@ class _DDBackend:
         `reorderings` and `reordering_s` (all since the manager was made)."""
         return {"live_nodes": len(self.bdd)}
 
+    def sift_growth(self, limit: float | None) -> float | None:
+        """Set how far dynamic sifting lets the BDDs grow while it moves a variable (a
+        factor; None leaves it); the previous factor, or None where the backend has
+        no such bound (dd.autoref)."""
+        return None
+
 
 def _address_space_limit() -> int | None:
     """The address space this process may use (`ulimit -v`, RLIMIT_AS), None if unlimited.
@@ -211,6 +218,14 @@ class CuddBackend(_DDBackend):
             st = self.bdd.statistics()
         return {"live_nodes": st["n_nodes"], "peak_live_nodes": st["peak_live_nodes"],
                 "reorderings": st["n_reorderings"], "reordering_s": st["reordering_time"]}
+
+    def sift_growth(self, limit: float | None) -> float | None:
+        # CUDD's max_growth (Cudd_SetMaxGrowth): sifting stops moving a variable once
+        # the BDDs have grown by this factor in its moves
+        old = self.bdd.configure()["max_growth"]
+        if limit is not None:
+            self.bdd.configure(max_growth=limit)
+        return old
 
     def group(self, pairs) -> None:
         # keep each current bit next to its primed copy when CUDD reorders

@@ -22,7 +22,7 @@ How each limit is enforced:
   last state the child's handler sent it.
 - each tick samples the state (`partial`), read from the running frames: the
   phase is the outermost stage module on the stack, the Z round the `rounds`
-  counter of `synth.gr1.solve`, the BDD sizes those of the `Game` in hand.  The
+  counter of `synth.gr1._solve`, the BDD sizes those of the `Game` in hand.  The
   stages report nothing themselves: sampling costs them nothing.
 """
 from __future__ import annotations
@@ -176,7 +176,7 @@ def partial(frames: list[FrameType], started: float) -> dict[str, Any]:
             state["phase"] = _stage(frame)
         if frame.f_globals.get("__name__") == "specc.synth.gr1":
             local = frame.f_locals
-            if frame.f_code.co_name == "solve" and isinstance(local.get("rounds"), int):
+            if frame.f_code.co_name == "_solve" and isinstance(local.get("rounds"), int):
                 state["z_round"], state["goal"] = local["rounds"], None
             elif frame.f_code.co_name == "goal" and isinstance(local.get("j"), int):
                 run = local.get("self")

@@ -87,8 +87,31 @@ def _sparse(b, clusters, quantified) -> int | None:
 # env_in_image: the first calls that compute both images (`ControllablePre.image`)
 PROBE_CALLS = 6
 # ... and how much larger the image with rho_e may be on one of them before the probe
-# ends at once in favour of the image without it
+# ends at once in favour of the image without it, once it has this many nodes: the
+# first images are small, and their ratio tells little
 PROBE_GIVE_UP = 2
+PROBE_LARGE = 5000
+# ... and after the probe, one call in this many computes both again: the first
+# calls' targets (the first Y-steps' small sets) need not be like the later ones
+# (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting: the image with
+# rho_e was larger on each of the first 30 calls and half the size over all 4,295,
+# the fixpoint 3x faster with it)
+REPROBE_EVERY = 64
+
+
+class _Schedule:
+    """A quantification schedule (`early_schedule`) and, for `unread`, what its
+    clusters need: the bits each cluster's predecessors read, and the last cluster
+    narrowed by unread bits (by cluster)."""
+
+    def __init__(self, b, early, schedule):
+        self.early, self.schedule = early, schedule
+        self.before: list[set[str]] = []
+        seen: set[str] = set()
+        for cluster, _q in schedule:
+            self.before.append(set(seen))
+            seen |= b.support(cluster)
+        self.narrowed: list[tuple[frozenset, object] | None] = [None] * len(schedule)
 
 
 class ControllablePre:
@@ -103,12 +126,16 @@ class ControllablePre:
         yp = set(game.yp)
         conjuncts = list(game.sys_safety) if partitioned else [game.rho_sys]
         self.unread = unread
-        self._set_schedule(*early_schedule(b, conjuncts, yp, cluster_limit, join_sparse))
+        self._plain = _Schedule(b, *early_schedule(b, conjuncts, yp, cluster_limit,
+                                                   join_sparse))
+        self._active = self._plain
         # with env_in_image the image may be rho_e & exists y'. (rho_s & T), the target
         # conjoined with rho_e first: `finish` reads an image only where rho_e holds,
         # so either gives the same cpre; `image` picks one
-        self._probe: list[int] | None = None
+        self._probe: list[float] | None = None
         self.env_in_image: bool | None = False
+        self._calls = 0
+        self._with_env: _Schedule | None = None  # rho_e's conjuncts among the clusters
         # not where the environment has more bits than the system: there (SYNTECH's
         # robotic arm, whose inputs are a whole array of stations) the probe's image
         # with rho_e alone grew to a million nodes and its reorderings cost minutes
@@ -120,45 +147,37 @@ class ControllablePre:
 
     @property
     def clusters(self) -> int:
-        return len(self.schedule)
+        return len(self._active.schedule)
 
-    def _set_schedule(self, early, schedule) -> None:
-        self.early, self.schedule = early, schedule
-        # with `unread`: the bits a cluster's predecessors read (the target aside), and
-        # the cluster with unread bits quantified, by cluster and bits
-        support = self.bdd.support
-        self._before: list[set[str]] = []
-        seen: set[str] = set()
-        for cluster, _q in schedule:
-            self._before.append(set(seen))
-            seen |= support(cluster)
-        self._narrowed: list[tuple[frozenset, object] | None] = [None] * len(schedule)
+    @property
+    def schedule(self) -> list:
+        return self._active.schedule
 
-    def _run(self, early, schedule, target):
+    def _run(self, sched: _Schedule, target):
         b = self.bdd
-        r = b.exist(early, target)
+        r = b.exist(sched.early, target)
         read = b.support(target) if self.unread else None
-        for k, (cluster, qvars) in enumerate(schedule):
+        for k, (cluster, qvars) in enumerate(sched.schedule):
             if read is not None:
-                if unread := qvars - read - self._before[k]:
+                if unread := qvars - read - sched.before[k]:
                     # exists u. (r & cluster) = r & exists u. cluster for bits u that r
                     # does not read: quantified from the cluster alone, not again inside
                     # every and-exists (genbuf_40: 7 of the 53 next outputs are read by
                     # no Z, Y or X; the fixpoint about 2x faster)
-                    cluster = self._narrow(k, cluster, frozenset(unread))
+                    cluster = self._narrow(sched, k, cluster, frozenset(unread))
                     qvars = qvars - unread
                 else:
-                    self._narrowed[k] = None  # nothing is left alive for it
+                    sched.narrowed[k] = None  # nothing is left alive for it
             r = b.and_exists(r, cluster, qvars)
         return r
 
-    def _narrow(self, k: int, cluster, unread: frozenset):
+    def _narrow(self, sched: _Schedule, k: int, cluster, unread: frozenset):
         """The cluster `k` with `unread` quantified: the last such one is kept, since
         the set settles after the first calls (genbuf_40: after 30 of 554), and only
         that one, since each is about as large as the cluster itself."""
-        kept = self._narrowed[k]
+        kept = sched.narrowed[k]
         if kept is None or kept[0] != unread:
-            kept = self._narrowed[k] = (unread, self.bdd.exist(unread, cluster))
+            kept = sched.narrowed[k] = (unread, self.bdd.exist(unread, cluster))
         return kept[1]
 
     def image(self, target):
@@ -171,32 +190,42 @@ class ControllablePre:
         is much the smaller (SYNTECH's elevators and shuttles: the fixpoint about 4x
         faster), where they are many it is the larger.  Which it is cannot be told
         from the relations, so the first `PROBE_CALLS` calls compute both and compare
-        their sizes (node counts, so the choice is the same on every run; the probe
-        computes the second as the image of T & rho_e, which leaves no BDD alive
-        behind it): the smaller sum wins, and an image with rho_e over
-        `PROBE_GIVE_UP` times the other ends the probe at once, without it."""
-        if self._probe is None:
-            return self._run(self.early, self.schedule, target)
-        plain = self._run(self.early, self.schedule, target)
-        with_env = self._run(self.early, self.schedule, target & self.rho_e)
+        their sizes (node counts, so the choice is the same on every run): the smaller
+        sum wins, and an image with rho_e over `PROBE_GIVE_UP` times the other (and
+        over `PROBE_LARGE` nodes) ends the probe at once, without it.  Then one call
+        in `REPROBE_EVERY` computes both again, and the choice follows the sizes of
+        those calls, the latest weighing most."""
+        self._calls += 1
         p = self._probe
-        p[0] += 1
-        p[1] += plain.dag_size
-        p[2] += with_env.dag_size
-        if with_env.dag_size > PROBE_GIVE_UP * max(plain.dag_size, 1):
-            self._decide(False)
-        elif p[0] >= PROBE_CALLS:
-            self._decide(p[2] < p[1])
-        return plain
+        if p is None:
+            return self._run(self._active, target)
+        if p[0] >= PROBE_CALLS and self._calls % REPROBE_EVERY:
+            return self._run(self._active, target)
+        plain = self._run(self._plain, target)
+        # before rho_e is first chosen, as the image of T & rho_e (nothing stays alive)
+        with_env = self._run(self._with_env, target) if self._with_env else \
+            self._run(self._plain, target & self.rho_e)
+        if p[0] < PROBE_CALLS:
+            p[0] += 1
+            p[1] += plain.dag_size
+            p[2] += with_env.dag_size
+            if with_env.dag_size > max(PROBE_GIVE_UP * plain.dag_size, PROBE_LARGE):
+                self._probe = None  # decided for good
+                self._choose(False)
+            elif p[0] == PROBE_CALLS:
+                self._choose(p[2] < p[1])
+        else:  # a later call: the sums decay, so that the recent calls decide
+            p[1] = p[1] / 2 + plain.dag_size
+            p[2] = p[2] / 2 + with_env.dag_size
+            self._choose(p[2] < p[1])
+        return with_env if self.env_in_image else plain
 
-    def _decide(self, with_env: bool) -> None:
+    def _choose(self, with_env: bool) -> None:
         self.env_in_image = with_env
-        self._probe = None
-        if with_env:
-            # from now on rho_e's conjuncts are clustered with the system's (the probe
-            # conjoined rho_e to the target, which builds nothing that stays alive)
-            self._set_schedule(*early_schedule(self.bdd, *self._merged))
-        del self._merged
+        if with_env and self._with_env is None:
+            # rho_e's conjuncts clustered with the system's
+            self._with_env = _Schedule(self.bdd, *early_schedule(self.bdd, *self._merged))
+        self._active = self._with_env if with_env and self._with_env else self._plain
 
     def finish(self, image):
         """forall x'. (rho_e -> image): the environment's half."""

@@ -65,10 +65,10 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 - `env_in_image`: the image computed with rho_e among the clusters, rho_e &
   exists y'. (rho_s & T), which the environment's half reads only where rho_e
   holds; chosen by comparing both images' sizes on the first calls
-  (`ControllablePre.image`).  On SYNTECH's elevators and shuttles, whose
-  environment moves are few, the fixpoint is about 4x faster (Elevator_cmp_156,
-  AirportShuttleWithTechnicalJob_275; `bench/gr1.py --files SPEC --ablation`);
-  elsewhere the probe keeps the image without rho_e.
+  (`ControllablePre.image`), and again on one call in 64 later on.  On SYNTECH's
+  elevators and shuttles, whose environment moves are few, the fixpoint is about
+  4x faster (Elevator_cmp_156, AirportShuttleWithTechnicalJob_275; `bench/gr1.py
+  --files SPEC --ablation`); elsewhere the probe keeps the image without rho_e.
 
 - `join_sparse` (with `partitioned`): a cluster that quantifies fewer than half
   the next-output bits it reads is joined to the next (`cpre.early_schedule`).
@@ -82,6 +82,14 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, once per set u, instead
   of again inside every and-exists.  GenBuf's outputs include bits no Z, Y or X
   reads (7 of 53 on genbuf_40): its fixpoint is about twice as fast.
+
+- `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
+  variable once the BDDs have grown by 5 % (`SIFT_GROWTH`; CUDD's default is 20 %),
+  and the manager is given back as it was.  Each reordering costs less, and the
+  orders it finds served the fixpoint as well or better (in-process CPU time of the
+  fixpoint, 5 % against 20 %: genbuf_65 8 s against 35 s, Elevator_cmp_Elevator_60
+  2.6 s against 27 s, roboticarm_Robot_122 25 s against 35 s, jcss12_10 39 s
+  against 38 s; `python3 bench/gr1.py --ablation` shows it per instance).
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and its
@@ -142,6 +150,7 @@ class Engine:
     join_sparse: bool = True  # a cluster that quantifies little is joined to the next
     spread_shapes: bool = True  # goals of one shape taken in turn with the others
     unread: bool = True  # next outputs the target does not read: out of the cluster first
+    tight_sifting: bool = True  # CUDD's sifting bounded to 5 % growth (not 20 %) meanwhile
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -158,7 +167,8 @@ ENGINES = {
     "baseline": Engine("baseline", fused=False, lazy_iterates=False, gauss_seidel=False,
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
                        skip_stable=False, shared_image=False, env_in_image=False,
-                       join_sparse=False, spread_shapes=False, unread=False),
+                       join_sparse=False, spread_shapes=False, unread=False,
+                       tight_sifting=False),
 }
 
 
@@ -224,6 +234,19 @@ def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT,
     eng = resolve_engine(engine, recycle=recycle, partitioned=partitioned,
                          skip_trivial=skip_trivial)
     before = game.bdd.statistics() if counters else None
+    growth = game.bdd.sift_growth(SIFT_GROWTH if eng.tight_sifting else None)
+    try:
+        return _solve(game, eng, sem, early_stop, keep_iterates, z_start, before, t0)
+    finally:
+        game.bdd.sift_growth(growth)  # the manager as it was, for what comes after
+
+
+# tight_sifting: the growth factor of CUDD's sifting during the fixpoint (CUDD's is 1.2)
+SIFT_GROWTH = 1.05
+
+
+def _solve(game: Game, eng: Engine, sem: InitSemantics, early_stop: bool,
+           keep_iterates: bool, z_start: Any, before: dict | None, t0: float) -> Solution:
     run = _Run(game, eng)  # builds the clusters: in the counters too
     z = game.dom
     if z_start is not None:

@@ -33,7 +33,7 @@ from specc.compiler.bdd import Node
 from specc.lang.errors import Diagnostic, Location
 
 from .gr1 import Solution
-from .initial import InitSemantics, check_initial
+from .initial import InitSemantics, check_initial, least
 
 __all__ = ["Vacuity", "check"]
 
@@ -170,17 +170,16 @@ def check(game: Game, solution: Solution) -> Vacuity | None:
         pick = bad & game.encode(witness)
         if pick == b.false:
             pick = bad
-    assignment = next(iter(b.pick_iter(pick, bits)))
-    cube = b.true
-    for name, on in assignment.items():
-        v = b.var(name)
-        cube &= v if on else ~v
+    # the least such state in spec order (`initial.least`): a function of the set,
+    # not of the manager's variable order, so the message is the same on every run
+    state = least(game, pick, game.variables)
+    assert state is not None  # pick is not empty
+    cube = game.encode(state)
     blocking = _blocking(game, cube)
     # show the values of the variables the blocking constraints read (now, not next)
     read = set()
     for _n, u in blocking:
         read |= b.support(u)
-    state = game.decode(assignment)
     shown = {v.name for v in game.variables if set(v.bits) & read}
     if shown:
         state = {k: x for k, x in state.items() if k in shown}

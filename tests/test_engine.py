@@ -8,6 +8,7 @@ VARIANTS) and must do what it is for: fewer cpre calls, or the swap actually tak
 from __future__ import annotations
 
 import dataclasses
+import importlib
 
 import pytest
 
@@ -115,13 +116,13 @@ def test_shared_image_keeps_the_iterates():
 
 # a Spectra spec whose environment moves are few: the probe of `env_in_image` keeps
 # rho_e in the clusters there
-SHUTTLE = "SYNTECH17/all_realizable/AirportShuttleProject_AirportShuttle1_AirportShuttle_145.spectra"
+ELEVATOR = "SYNTECH17/all_realizable/Elevator_cmp_Elevator_120.spectra"
 
 
 def test_env_in_image_keeps_the_iterates():
     """rho_e & exists y'. (rho_s & T) for the image, where the probe finds it smaller:
     the same cpre, so the same sets and calls; on the arbiter the probe keeps rho_e out."""
-    game = _game(SHUTTLE)
+    game = _game(ELEVATOR)
     on = solve(game)
     off = solve(game, engine=resolve_engine("default", env_in_image=False))
     assert on.stats["env_in_image"] is True and off.stats["env_in_image"] is False
@@ -202,7 +203,7 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
     does not read quantified from the clusters alone, once per set of such bits: the
     same image.  On GenBuf some outputs are read by no fixpoint set, so the narrowed
     clusters are used, and the fixpoint makes the same calls to the same sets."""
-    from specc.synth.cpre import ControllablePre
+    from specc.synth.cpre import ControllablePre, _Schedule
     game = _game("genbuf_5")
     plain, narrow = ControllablePre(game, unread=False), ControllablePre(game)
     sol = solve(game)
@@ -210,7 +211,7 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
                    game.sys_justice[0][1] & game.prime(sol.winning), game.bdd.true):
         assert narrow.image(target) == plain.image(target)
         assert narrow(target) == plain(target)
-    assert any(narrow._narrowed), "no target left a bit unread"
+    assert any(narrow._plain.narrowed), "no target left a bit unread"
     off = solve(game, engine=resolve_engine("default", unread=False))
     assert off.stats["cpre_calls"] == sol.stats["cpre_calls"]
     assert off.iterates.y == sol.iterates.y and off.iterates.x == sol.iterates.x
@@ -221,8 +222,25 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
     pre = ControllablePre.__new__(ControllablePre)
     pre.bdd, pre.unread = b, True
     first, second = v("a'") | v("x"), b.xor(v("a'"), v("x")) & (v("b'") | v("x"))
-    pre._set_schedule(set(), [(first, set()), (second, {"a'", "b'"})])
+    sched = _Schedule(b, set(), [(first, set()), (second, {"a'", "b'"})])
     target = v("x")
-    assert pre._run(pre.early, pre.schedule, target) == b.exist({"a'", "b'"},
-                                                                first & second & target)
-    assert pre._narrowed[1][0] == frozenset({"b'"})
+    assert pre._run(sched, target) == b.exist({"a'", "b'"}, first & second & target)
+    assert sched.narrowed[1][0] == frozenset({"b'"})
+
+
+def test_the_image_is_probed_again_after_the_first_calls(monkeypatch):
+    """env_in_image: after the first PROBE_CALLS calls, one call in REPROBE_EVERY
+    computes both images again (the choice may change; the cpre does not)."""
+    mod = importlib.import_module("specc.synth.cpre")  # the package exports `cpre`
+    game = _game(ELEVATOR)
+    pre = mod.ControllablePre(game, env_in_image=True)
+    both = []
+    real = mod.ControllablePre._run
+    monkeypatch.setattr(mod.ControllablePre, "_run",
+                        lambda self, sched, t: both.append(self._calls) or real(self, sched, t))
+    targets = [game.prime(game.dom), game.sys_justice[0][1] & game.prime(game.dom)]
+    for k in range(3 * mod.REPROBE_EVERY):
+        pre(targets[k % 2])
+    probed = sorted(c for c in set(both) if both.count(c) == 2)
+    every = mod.REPROBE_EVERY
+    assert probed == list(range(1, mod.PROBE_CALLS + 1)) + [every, 2 * every, 3 * every]

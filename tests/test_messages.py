@@ -341,7 +341,8 @@ def test_hsr_warnings_are_two_short_located_headlines(capsys):
     lines = err.split("\n")
     at = lines.index(heads[0])
     assert lines[at + 1] == "   140 | assume tries_at_rest: always RS != 0 -> tries = 0 & !S"
-    assert lines[at + 3].startswith("       = note: e.g. S=false, tries=2, RS=1: ")
+    # the example is the least blocked state in spec order, whatever the BDD order
+    assert lines[at + 3].startswith("       = note: e.g. S=false, tries=1, RS=1: ")
     at = lines.index(heads[1])
     assert lines[at + 3] == ("       = note: assumptions reading outputs: `idle_waits`, "
                              "`tries_at_rest`; lost from O[2]=false, O[3]=false, BL=9, "

@@ -58,11 +58,11 @@ def _shared_image_always():
 def _env_in_image_always():
     """Likewise the image with rho_e in the clusters (`env_in_image`): the default
     engine takes it where the probe finds it smaller; here it always does, once the
-    probe ends, and the `env_in_image` variant checks the image without it."""
-    decide = cpre_module.ControllablePre._decide
-    cpre_module.ControllablePre._decide = lambda self, _with_env: decide(self, True)
+    probe chooses, and the `env_in_image` variant checks the image without it."""
+    choose = cpre_module.ControllablePre._choose
+    cpre_module.ControllablePre._choose = lambda self, _with_env: choose(self, True)
     yield
-    cpre_module.ControllablePre._decide = decide
+    cpre_module.ControllablePre._choose = choose
 
 
 def gr1_of(text: str):
