@@ -91,11 +91,13 @@ PROBE_CALLS = 6
 # first images are small, and their ratio tells little
 PROBE_GIVE_UP = 2
 PROBE_LARGE = 5000
-# ... and after the probe, one call in this many computes both again: the first
-# calls' targets (the first Y-steps' small sets) need not be like the later ones
-# (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting: the image with
-# rho_e was larger on each of the first 30 calls and half the size over all 4,295,
-# the fixpoint 3x faster with it)
+# ... and after the probe, this many calls later both are computed again, and again
+# after twice as many calls each time the choice stands (back to this many when it
+# changes): the first calls' targets (the first Y-steps' small sets) need not be like
+# the later ones (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting:
+# the image with rho_e was larger on each of the first 30 calls and half the size
+# over all 4,295, the fixpoint 3x faster with it), while where the choice stands a
+# probe's second image can cost several calls' time (jcss12_10: 0.36 s a probe)
 REPROBE_EVERY = 64
 
 
@@ -135,6 +137,8 @@ class ControllablePre:
         self._probe: list[float] | None = None
         self.env_in_image: bool | None = False
         self._calls = 0
+        self._gap = REPROBE_EVERY  # calls from one re-probe to the next
+        self._next_probe = PROBE_CALLS + REPROBE_EVERY
         self._with_env: _Schedule | None = None  # rho_e's conjuncts among the clusters
         # not where the environment has more bits than the system: there (SYNTECH's
         # robotic arm, whose inputs are a whole array of stations) the probe's image
@@ -192,14 +196,15 @@ class ControllablePre:
         from the relations, so the first `PROBE_CALLS` calls compute both and compare
         their sizes (node counts, so the choice is the same on every run): the smaller
         sum wins, and an image with rho_e over `PROBE_GIVE_UP` times the other (and
-        over `PROBE_LARGE` nodes) ends the probe at once, without it.  Then one call
-        in `REPROBE_EVERY` computes both again, and the choice follows the sizes of
-        those calls, the latest weighing most."""
+        over `PROBE_LARGE` nodes) ends the probe at once, without it.  Later calls
+        compute both again (`REPROBE_EVERY` calls on, then twice as far each time
+        the choice stands), and the choice follows the sizes of those calls, the
+        latest weighing most."""
         self._calls += 1
         p = self._probe
         if p is None:
             return self._run(self._active, target)
-        if p[0] >= PROBE_CALLS and self._calls % REPROBE_EVERY:
+        if p[0] >= PROBE_CALLS and self._calls < self._next_probe:
             return self._run(self._active, target)
         plain = self._run(self._plain, target)
         # before rho_e is first chosen, as the image of T & rho_e (nothing stays alive)
@@ -217,7 +222,10 @@ class ControllablePre:
         else:  # a later call: the sums decay, so that the recent calls decide
             p[1] = p[1] / 2 + plain.dag_size
             p[2] = p[2] / 2 + with_env.dag_size
+            before = self.env_in_image
             self._choose(p[2] < p[1])
+            self._gap = REPROBE_EVERY if self.env_in_image != before else 2 * self._gap
+            self._next_probe = self._calls + self._gap
         return with_env if self.env_in_image else plain
 
     def _choose(self, with_env: bool) -> None:

@@ -65,7 +65,8 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 - `env_in_image`: the image computed with rho_e among the clusters, rho_e &
   exists y'. (rho_s & T), which the environment's half reads only where rho_e
   holds; chosen by comparing both images' sizes on the first calls
-  (`ControllablePre.image`), and again on one call in 64 later on.  On SYNTECH's
+  (`ControllablePre.image`), and again later (64 calls on, then twice as far
+  each time the choice stands).  On SYNTECH's
   elevators and shuttles, whose environment moves are few, the fixpoint is about
   4x faster (Elevator_cmp_156, AirportShuttleWithTechnicalJob_275; `bench/gr1.py
   --files SPEC --ablation`); elsewhere the probe keeps the image without rho_e.
@@ -86,10 +87,11 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 - `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
   variable once the BDDs have grown by 5 % (`SIFT_GROWTH`; CUDD's default is 20 %),
   and the manager is given back as it was.  Each reordering costs less, and the
-  orders it finds served the fixpoint as well or better (in-process CPU time of the
-  fixpoint, 5 % against 20 %: genbuf_65 8 s against 35 s, Elevator_cmp_Elevator_60
-  2.6 s against 27 s, roboticarm_Robot_122 25 s against 35 s, jcss12_10 39 s
-  against 38 s; `python3 bench/gr1.py --ablation` shows it per instance).
+  orders it finds served the fixpoint as well or better (the fixpoint's CPU time,
+  5 % against 20 %, `python3 bench/gr1.py --ablation --switches tight_sifting`
+  at load 1: genbuf_65 7.5 s against 20.0 s, Elevator_cmp_Elevator_60 3.0 s
+  against 26.5 s, roboticarm_Robot_122 20.8 s against 39.2 s, jcss12_10 37.8 s
+  against 44.7 s).
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and its

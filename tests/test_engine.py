@@ -229,18 +229,25 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
 
 
 def test_the_image_is_probed_again_after_the_first_calls(monkeypatch):
-    """env_in_image: after the first PROBE_CALLS calls, one call in REPROBE_EVERY
-    computes both images again (the choice may change; the cpre does not)."""
+    """env_in_image: after the first PROBE_CALLS calls, both images are computed again
+    REPROBE_EVERY calls on, then twice as far each time the choice stands (the choice
+    may change; the cpre does not)."""
     mod = importlib.import_module("specc.synth.cpre")  # the package exports `cpre`
     game = _game(ELEVATOR)
     pre = mod.ControllablePre(game, env_in_image=True)
-    both = []
-    real = mod.ControllablePre._run
+    target = game.prime(game.dom)
+    ref = mod.ControllablePre(game, env_in_image=False)(target)
+    both, chosen = [], []
+    real_run, real_choose = mod.ControllablePre._run, mod.ControllablePre._choose
     monkeypatch.setattr(mod.ControllablePre, "_run",
-                        lambda self, sched, t: both.append(self._calls) or real(self, sched, t))
-    targets = [game.prime(game.dom), game.sys_justice[0][1] & game.prime(game.dom)]
-    for k in range(3 * mod.REPROBE_EVERY):
-        pre(targets[k % 2])
-    probed = sorted(c for c in set(both) if both.count(c) == 2)
+                        lambda self, sched, t: both.append(self._calls) or real_run(self, sched, t))
+    monkeypatch.setattr(mod.ControllablePre, "_choose",
+                        lambda self, w: chosen.append(w) or real_choose(self, w))
     every = mod.REPROBE_EVERY
-    assert probed == list(range(1, mod.PROBE_CALLS + 1)) + [every, 2 * every, 3 * every]
+    for _ in range(mod.PROBE_CALLS + 7 * every):
+        assert pre(target) == ref
+    probed = sorted(c for c in set(both) if both.count(c) == 2)
+    first = mod.PROBE_CALLS
+    assert probed[:first] == list(range(1, first + 1))
+    assert chosen[1:] == [chosen[1]] * (len(chosen) - 1)  # one target: the choice stands
+    assert probed[first:] == [first + every, first + 3 * every, first + 7 * every]

@@ -3,9 +3,10 @@
 `tests/corpus/gr1experiments/` holds them in slugsin, unchanged; every instance is
 realizable under Slugs' default reading (its README, with Slugs' times).  The small
 instances run in the default test run (each well under 5 s), all the others in the slow
-run (`pytest -m slow`), among them the 22 that need more than two minutes each with specc
-(`synt15_128`, `synt15_160`, `genbuf_50` to `genbuf_100`, `jcss12_10` to `jcss12_25`; as
-they do, and more, for Slugs: jcss12_5 takes Slugs 284 s and specc 26 s).  `-k` leaves
+run (`pytest -m slow`), among them the 22 that needed more than two minutes each with
+specc when the split was made (`synt15_128`, `synt15_160`, `genbuf_50` to `genbuf_100`,
+`jcss12_10` to `jcss12_25`; as they do, and more, for Slugs: jcss12_5 takes Slugs 284 s;
+`bench/gr1.py --large` times the largest as they are now).  `-k` leaves
 instances out of a run.  `bench/corpus.py` prints specc's and Slugs' times side by side.
 """
 from __future__ import annotations
