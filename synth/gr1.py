@@ -91,7 +91,8 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   5 % against 20 %, `python3 bench/gr1.py --ablation --switches tight_sifting`
   at load 1: genbuf_65 7.5 s against 20.0 s, Elevator_cmp_Elevator_60 3.0 s
   against 26.5 s, roboticarm_Robot_122 20.8 s against 39.2 s, jcss12_10 37.8 s
-  against 44.7 s).
+  against 44.7 s).  The strategy's extraction (`strategy.extract`) sifts the same
+  way under an engine with the switch.
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and its
