@@ -66,10 +66,10 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   exists y'. (rho_s & T), which the environment's half reads only where rho_e
   holds; chosen by comparing both images' sizes on the first calls
   (`ControllablePre.image`), and again later (64 calls on, then twice as far
-  each time the choice stands).  On SYNTECH's
-  elevators and shuttles, whose environment moves are few, the fixpoint is about
-  4x faster (Elevator_cmp_156, AirportShuttleWithTechnicalJob_275; `bench/gr1.py
-  --files SPEC --ablation`); elsewhere the probe keeps the image without rho_e.
+  each time the choice stands).  On SYNTECH's elevators and shuttles, whose
+  environment moves are few, the fixpoint is about 4x faster (Elevator_cmp_156,
+  AirportShuttleWithTechnicalJob_275; `bench/gr1.py --files SPEC --ablation`);
+  elsewhere the probe keeps the image without rho_e.
 
 - `join_sparse` (with `partitioned`): a cluster that quantifies fewer than half
   the next-output bits it reads is joined to the next (`cpre.early_schedule`).
@@ -80,8 +80,8 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 
 - `unread` (`cpre.py`): the next outputs that the target of an image does not
   read (nor a cluster before the one that quantifies them) are quantified from that
-  cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, once per set u, instead
-  of again inside every and-exists.  GenBuf's outputs include bits no Z, Y or X
+  cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, kept while u stays the
+  same, instead of again inside every and-exists.  GenBuf's outputs include bits no Z, Y or X
   reads (7 of 53 on genbuf_40): its fixpoint is about twice as fast.
 
 - `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
@@ -96,7 +96,7 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and its
-  BDD's size; `_shapes`).  Once Z has settled, every goal must be computed at it once
+  BDD's size in the manager's order then; `_shapes`).  Once Z has settled, every goal must be computed at it once
   more, so each goal found stable before the last goal that changes Z is work
   thrown away; a family of like goals (GenBuf's forty senders) tends to agree,
   and listed first it hides the one goal of another shape that changes Z (GenBuf's
