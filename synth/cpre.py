@@ -97,7 +97,7 @@ PROBE_LARGE = 5000
 # the later ones (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting:
 # the image with rho_e was larger on each of the first 30 calls and half the size
 # over all 4,295, the fixpoint 3x faster with it), while where the choice stands a
-# probe's second image can cost several calls' time (jcss12_10: 0.36 s a probe)
+# probe's second image can cost several calls' time (jcss12_10)
 REPROBE_EVERY = 64
 
 

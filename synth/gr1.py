@@ -108,12 +108,13 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import itertools
 import time
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
+from typing import Any, Iterator
 
 from specc.compiler import Game
 from specc.lang.errors import SpeccUsageError
@@ -237,15 +238,23 @@ def solve(game: Game, *, init: InitSemantics | str = DEFAULT_INIT,
     eng = resolve_engine(engine, recycle=recycle, partitioned=partitioned,
                          skip_trivial=skip_trivial)
     before = game.bdd.statistics() if counters else None
-    growth = game.bdd.sift_growth(SIFT_GROWTH if eng.tight_sifting else None)
-    try:
+    with sifting(game, eng):
         return _solve(game, eng, sem, early_stop, keep_iterates, z_start, before, t0)
-    finally:
-        game.bdd.sift_growth(growth)  # the manager as it was, for what comes after
 
 
 # tight_sifting: the growth factor of CUDD's sifting during the fixpoint (CUDD's is 1.2)
 SIFT_GROWTH = 1.05
+
+
+@contextlib.contextmanager
+def sifting(game: Game, eng: Engine) -> Iterator[None]:
+    """The manager's sifting as `eng` has it (`tight_sifting`: `SIFT_GROWTH`) for the
+    block, and as it was after it (for what comes after: compilation, code generation)."""
+    growth = game.bdd.sift_growth(SIFT_GROWTH if eng.tight_sifting else None)
+    try:
+        yield
+    finally:
+        game.bdd.sift_growth(growth)
 
 
 def _solve(game: Game, eng: Engine, sem: InitSemantics, early_stop: bool,

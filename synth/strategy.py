@@ -39,7 +39,7 @@ from specc.compiler import Game, Variable
 from specc.compiler.bdd import Node
 from specc.lang.errors import SpeccUsageError
 
-from .gr1 import SIFT_GROWTH, Solution, solve
+from .gr1 import Solution, sifting, solve
 from .initial import DEFAULT_INIT, InitSemantics
 from .machine import Machine, Progress, Size, State, Transition
 
@@ -198,13 +198,10 @@ def extract(game: Game, solution: Solution | None = None, *, seed: int = 0) -> S
                          early_stop=False, keep_iterates=True)
     if not solution.realizable:
         raise ValueError("the game is unrealizable: there is no strategy to extract")
-    # the fixpoint's tighter sifting here too (gr1.SIFT_GROWTH), where the engine has it:
-    # extraction's time is CUDD's reorderings above all (genbuf_20)
-    growth = game.bdd.sift_growth(SIFT_GROWTH if solution.engine.tight_sifting else None)
-    try:
+    # the fixpoint's sifting here too, where the engine tightens it: extraction's time
+    # is CUDD's reorderings above all (genbuf_20)
+    with sifting(game, solution.engine):
         return _extract(game, solution, seed)
-    finally:
-        game.bdd.sift_growth(growth)
 
 
 def _extract(game: Game, solution: Solution, seed: int) -> SymbolicStrategy:
