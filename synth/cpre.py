@@ -153,10 +153,6 @@ class ControllablePre:
     def clusters(self) -> int:
         return len(self._active.schedule)
 
-    @property
-    def schedule(self) -> list:
-        return self._active.schedule
-
     def _run(self, sched: _Schedule, target):
         b = self.bdd
         r = b.exist(sched.early, target)
