@@ -103,6 +103,16 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   last).  Taking shapes in turn meets that goal early: genbuf_40 961 to 553 cpre
   calls; the listed order is kept where every goal has a shape of its own.
 
+- `y_within_step` (no iterates kept): within a Y step, each environment goal's X
+  joins Y at once, so the next goal's X is computed with it in its start:
+  chaotic iteration of the least fixpoint (every set stays below it, since the
+  X-sets are monotone in the start, and the step that ends it adds nothing, as
+  the textbook's last step does).  An environment goal whose X added nothing at
+  the Y it was computed at is not computed again while Y stays the same.  Fewer
+  Y steps: cpre calls jcss12_5 375 to 298, genbuf_40 553 to 407, synt15_40 1659
+  to 1358 (`python3 bench/gr1.py --ablation --switches y_within_step`).  The
+  strategy's iterates keep the textbook's steps (a rank lowers by one step).
+
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
 """
@@ -155,6 +165,7 @@ class Engine:
     spread_shapes: bool = True  # goals of one shape taken in turn with the others
     unread: bool = True  # next outputs the target does not read: out of the cluster first
     tight_sifting: bool = True  # CUDD's sifting bounded to 5 % growth (not 20 %) meanwhile
+    y_within_step: bool = True  # an X joins Y at once, for the next X (no iterates kept)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -172,7 +183,7 @@ ENGINES = {
                        x_from_z=False, recycle=True, swap_prime=False, early_y=False,
                        skip_stable=False, shared_image=False, env_in_image=False,
                        join_sparse=False, spread_shapes=False, unread=False,
-                       tight_sifting=False),
+                       tight_sifting=False, y_within_step=False),
 }
 
 
@@ -383,15 +394,23 @@ class _Run:
         # the images cost more than it saved (bench/gr1.py --ablation)
         shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
         early_z = eng.early_y and eng.x_from_z and not keep
+        # (not with recycle: its X-sets are upper bounds by position (j, r, i) in the
+        # textbook's order of steps, which this changes)
+        within_step = eng.y_within_step and not keep and not eng.recycle
+        # y_within_step: per environment goal, the Y its X was last computed at, if that
+        # X added nothing to it (computed again at the same Y, it would add nothing)
+        fresh: list = [None] * len(self.not_je)
         img_goal = pre.image(reach_goal) if shared else None
         while True:
             if shared:
-                img_start = img_goal | pre.image(prime(y)) if y != b.false else img_goal
+                start = img_goal | pre.image(prime(y)) if y != b.false else img_goal
             else:
                 start = reach_goal | prime(y)  # (J^s_j & Z') | Y'
             y_new = y
             xs_r = []
             for i, nj in enumerate(self.not_je):
+                if within_step and fresh[i] is not None and fresh[i] == y_new:
+                    continue
                 key = (j, r, i)
                 x = z if eng.x_from_z else b.true
                 if eng.recycle and self.old_x:
@@ -402,26 +421,20 @@ class _Run:
                         prev = self.old_x.get(_last_key(self.old_x, j, i))
                     if prev is not None:
                         x = prev & z if eng.x_from_z else prev
-                if eng.skip_trivial and nj == b.false:
-                    # no env goal (J^e_i = true): X does not occur, nu X is one cpre
-                    x = (pre.finish(img_start) if shared else pre(start)) & within
-                    self.cpre_calls += 1
-                else:
-                    while True:
-                        # X = cpre( (J^s_j & Z') | Y' | (!J^e_i & X') )
-                        if shared:
-                            x_new = pre.finish(img_start | pre.image(nj & prime(x))) & within
-                        else:
-                            x_new = pre(start | (nj & prime(x))) & within
-                        self.cpre_calls += 1
-                        if x_new == x:
-                            break
-                        x = x_new
+                x = self._nu_x(start, nj, x, within, shared)
                 if eng.recycle:
                     new_x[key] = x
                 if keep:
                     xs_r.append(x)
-                y_new = y_new | x
+                grew = y_new | x
+                if within_step:
+                    # the X joins Y at once: the next environment goal's X is computed
+                    # with it in its start (below the least fixpoint all the same), and
+                    # the Y step ends when a pass adds nothing, as the textbook's does
+                    fresh[i] = y_new if grew == y_new else None
+                    if grew != y_new and i + 1 < len(self.not_je):
+                        start = start | (pre.image(prime(x)) if shared else prime(x))
+                y_new = grew
                 if early_z and y_new == z:
                     break  # Y = Z already: the other environment goals cannot add to it
             if y_new == y:
@@ -434,6 +447,24 @@ class _Run:
             if eng.early_y and eng.x_from_z and y == z:
                 break  # Y lies inside Z (x_from_z): Y = Z is the fixpoint
         return y, ys, xs
+
+    def _nu_x(self, start, nj, x, within, shared: bool):
+        """nu X. cpre(start | (!J^e_i & X')) from `x`, inside `within`; `start` is
+        (J^s_j & Z') | Y', or with `shared` its image (`ControllablePre.image`)."""
+        pre, b = self.pre, self.game.bdd
+        if self.eng.skip_trivial and nj == b.false:
+            # no env goal (J^e_i = true): X does not occur, nu X is one cpre
+            self.cpre_calls += 1
+            return (pre.finish(start) if shared else pre(start)) & within
+        while True:
+            if shared:
+                x_new = pre.finish(start | pre.image(nj & self.prime(x))) & within
+            else:
+                x_new = pre(start | (nj & self.prime(x))) & within
+            self.cpre_calls += 1
+            if x_new == x:
+                return x
+            x = x_new
 
     def iterates(self, z) -> Iterates:
         """The Y-iterates and X-sets of every goal for the final Z (computed once)."""

@@ -114,6 +114,19 @@ def test_shared_image_keeps_the_iterates():
     assert on.stats["cpre_calls"] == off.stats["cpre_calls"]
 
 
+@pytest.mark.parametrize("name", ("jcss12_2", "genbuf_5", GYRO))
+def test_an_x_joins_y_within_the_step(name):
+    """y_within_step: each environment goal's X joins Y at once, so the next X starts
+    from more: fewer cpre calls for the same winning region (with shared images too:
+    GYRO), and the iterates a strategy uses, computed the textbook's way, the same."""
+    game = _game(name)
+    on = solve(game)
+    off = solve(game, engine=resolve_engine("default", y_within_step=False))
+    assert on.winning == off.winning and on.realizable == off.realizable
+    assert on.iterates.y == off.iterates.y and on.iterates.x == off.iterates.x
+    assert on.stats["cpre_calls"] < off.stats["cpre_calls"], (on.stats, off.stats)
+
+
 # a Spectra spec whose environment moves are few: the probe of `env_in_image` keeps
 # rho_e in the clusters there
 ELEVATOR = "SYNTECH17/all_realizable/Elevator_cmp_Elevator_120.spectra"

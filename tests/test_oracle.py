@@ -37,7 +37,8 @@ VARIANTS = ({"recycle": True}, {"partitioned": False}, {"keep_iterates": False},
             *({"engine": Engine(**{switch: False})}
               for switch in ("fused", "lazy_iterates", "gauss_seidel", "x_from_z", "swap_prime",
                              "early_y", "skip_stable", "shared_image", "env_in_image",
-                             "join_sparse", "spread_shapes", "unread")))
+                             "join_sparse", "spread_shapes", "unread", "tight_sifting",
+                             "y_within_step")))
 
 assert tuple(oracle.SEMANTICS) == tuple(SEMANTICS)
 
