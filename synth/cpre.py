@@ -96,8 +96,8 @@ PROBE_LARGE = 5000
 # changes): the first calls' targets (the first Y-steps' small sets) need not be like
 # the later ones (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting:
 # the image with rho_e was larger on each of the first 30 calls and half the size
-# over all 4,295, the fixpoint 3x faster with it), while where the choice stands a
-# probe's second image can cost several calls' time (jcss12_10)
+# over all 4,295, the fixpoint 3x faster with it), while where rho_e & image is the
+# choice a probe's plain image costs a call's time
 REPROBE_EVERY = 64
 
 
@@ -140,11 +140,13 @@ class ControllablePre:
         self._gap = REPROBE_EVERY  # calls from one re-probe to the next
         self._next_probe = PROBE_CALLS + REPROBE_EVERY
         self._with_env: _Schedule | None = None  # rho_e's conjuncts among the clusters
+        self._env_apart = False  # rho_e reads no next output (`image`)
         # not where the environment has more bits than the system: there (SYNTECH's
         # robotic arm, whose inputs are a whole array of stations) the probe's image
         # with rho_e alone grew to a million nodes and its reorderings cost minutes
         if env_in_image and game.env_safety and len(game.x) <= len(game.y):
             self._probe = [0, 0, 0]  # calls, summed image sizes without and with rho_e
+            self._env_apart = not b.support(self.rho_e) & yp
             self.env_in_image = None  # not decided yet
             envs = list(game.env_safety) if partitioned else [self.rho_e]
             self._merged = (envs + conjuncts, yp, cluster_limit, join_sparse)
@@ -190,7 +192,8 @@ class ControllablePre:
         is much the smaller (SYNTECH's elevators and shuttles: the fixpoint about 4x
         faster), where they are many it is the larger.  Which it is cannot be told
         from the relations, so the first `PROBE_CALLS` calls compute both and compare
-        their sizes (node counts, so the choice is the same on every run): the smaller
+        their sizes (node counts, so the choice is the same on every run; where rho_e
+        reads no next output, the one with rho_e as plain & rho_e): the smaller
         sum wins, and an image with rho_e over `PROBE_GIVE_UP` times the other (and
         over `PROBE_LARGE` nodes) ends the probe at once, without it.  Later calls
         compute both again (`REPROBE_EVERY` calls on, then twice as far each time
@@ -203,9 +206,15 @@ class ControllablePre:
         if p[0] >= PROBE_CALLS and self._calls < self._next_probe:
             return self._run(self._active, target)
         plain = self._run(self._plain, target)
-        # before rho_e is first chosen, as the image of T & rho_e (nothing stays alive)
-        with_env = self._run(self._with_env, target) if self._with_env else \
-            self._run(self._plain, target & self.rho_e)
+        if self._env_apart and not self.env_in_image:
+            # rho_e reads no next output: rho_e & exists y'. (rho_s & T) is the image
+            # with rho_e in the clusters, the same BDD, at the cost of one conjunction
+            # (jcss12_10: the second image took about 0.36 s each time)
+            with_env = plain & self.rho_e
+        elif self._with_env:
+            with_env = self._run(self._with_env, target)
+        else:  # as the image of T & rho_e (nothing stays alive)
+            with_env = self._run(self._plain, target & self.rho_e)
         if p[0] < PROBE_CALLS:
             p[0] += 1
             p[1] += plain.dag_size

@@ -244,23 +244,24 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
 def test_the_image_is_probed_again_after_the_first_calls(monkeypatch):
     """env_in_image: after the first PROBE_CALLS calls, both images are computed again
     REPROBE_EVERY calls on, then twice as far each time the choice stands (the choice
-    may change; the cpre does not)."""
+    may change; the cpre does not).  Where rho_e reads no next output, the image with
+    rho_e is the plain one conjoined with rho_e, which the probe computes that way."""
     mod = importlib.import_module("specc.synth.cpre")  # the package exports `cpre`
     game = _game(ELEVATOR)
     pre = mod.ControllablePre(game, env_in_image=True)
     target = game.prime(game.dom)
     ref = mod.ControllablePre(game, env_in_image=False)(target)
-    both, chosen = [], []
-    real_run, real_choose = mod.ControllablePre._run, mod.ControllablePre._choose
-    monkeypatch.setattr(mod.ControllablePre, "_run",
-                        lambda self, sched, t: both.append(self._calls) or real_run(self, sched, t))
+    chosen = []
+    real_choose = mod.ControllablePre._choose
     monkeypatch.setattr(mod.ControllablePre, "_choose",
-                        lambda self, w: chosen.append(w) or real_choose(self, w))
+                        lambda self, w: chosen.append((self._calls, w)) or real_choose(self, w))
     every = mod.REPROBE_EVERY
     for _ in range(mod.PROBE_CALLS + 7 * every):
         assert pre(target) == ref
-    probed = sorted(c for c in set(both) if both.count(c) == 2)
     first = mod.PROBE_CALLS
-    assert probed[:first] == list(range(1, first + 1))
-    assert chosen[1:] == [chosen[1]] * (len(chosen) - 1)  # one target: the choice stands
-    assert probed[first:] == [first + every, first + 3 * every, first + 7 * every]
+    assert chosen[0][0] == first  # the first calls' sizes decide
+    assert [w for _c, w in chosen[1:]] == [chosen[1][1]] * (len(chosen) - 1)  # it stands
+    assert [c for c, _w in chosen[1:]] == [first + every, first + 3 * every, first + 7 * every]
+    assert pre._env_apart and not game.bdd.support(game.rho_env) & set(game.yp)
+    merged = mod._Schedule(game.bdd, *mod.early_schedule(game.bdd, *pre._merged))
+    assert pre._run(merged, target) == pre._run(pre._plain, target) & game.rho_env
