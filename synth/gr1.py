@@ -95,13 +95,15 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   way under an engine with the switch.
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
-  shape in turn with the others (goal shape: the number of bits it reads and its
-  BDD's size in the manager's order then; `_shapes`).  Once Z has settled, every goal must be computed at it once
-  more, so each goal found stable before the last goal that changes Z is work
-  thrown away; a family of like goals (GenBuf's forty senders) tends to agree,
-  and listed first it hides the one goal of another shape that changes Z (GenBuf's
+  shape in turn with the others (goal shape: the number of bits it reads and of
+  its assignments to them, so the order is the spec's whatever the BDD order;
+  `_shapes`).  Once Z has settled, every goal must be computed at it once more,
+  so each goal found stable before the last goal that changes Z is work thrown
+  away; a family of like goals (GenBuf's forty senders) tends to agree, and
+  listed first it hides the one goal of another shape that changes Z (GenBuf's
   last).  Taking shapes in turn meets that goal early: genbuf_40 961 to 553 cpre
-  calls; the listed order is kept where every goal has a shape of its own.
+  calls (without `y_within_step`); the listed order is kept where every goal has
+  a shape of its own.
 
 - `y_within_step` (no iterates kept): within a Y step, each environment goal's X
   joins Y at once, so the next goal's X is computed with it in its start:
@@ -479,11 +481,13 @@ class _Run:
 
 
 def _shapes(b, goals) -> list[list[int]]:
-    """The goals' indices grouped by shape (the bits a goal reads and its BDD's size),
-    groups in the order of their first goal, each in the listed order."""
+    """The goals' indices grouped by shape (the number of bits a goal reads and of its
+    assignments to them: both the spec's, whatever the BDD order), groups in the order
+    of their first goal, each in the listed order."""
     groups: dict[tuple[int, int], list[int]] = {}
     for j, u in enumerate(goals):
-        groups.setdefault((len(b.support(u)), u.dag_size), []).append(j)
+        bits = b.support(u)
+        groups.setdefault((len(bits), b.count(u, bits)), []).append(j)
     return list(groups.values())
 
 
