@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from specc.compiler import Game
 
-__all__ = ["ControllablePre", "early_schedule"]
+__all__ = ["ControllablePre", "Schedule", "early_schedule"]
 
 
 def early_schedule(b, conjuncts, quantified, cluster_limit: int = 5000,
@@ -101,12 +101,14 @@ PROBE_LARGE = 5000
 REPROBE_EVERY = 64
 
 
-class _Schedule:
-    """A quantification schedule (`early_schedule`) and, for `unread`, what its
-    clusters need: the bits each cluster's predecessors read, and the last cluster
-    narrowed by unread bits (by cluster)."""
+class Schedule:
+    """A quantification schedule (`early_schedule`) of exists Q. /\\ conjuncts & T, and
+    what `unread` needs: the bits each cluster's predecessors read, and the last
+    cluster narrowed by unread bits (by cluster).  Made once per relation; `product`
+    computes it for one target T."""
 
     def __init__(self, b, early, schedule):
+        self.bdd = b
         self.early, self.schedule = early, schedule
         self.before: list[set[str]] = []
         seen: set[str] = set()
@@ -115,8 +117,47 @@ class _Schedule:
             seen |= b.support(cluster)
         self.narrowed: list[tuple[frozenset, object] | None] = [None] * len(schedule)
 
+    @classmethod
+    def of(cls, b, conjuncts, quantified, cluster_limit: int = 5000,
+           join_sparse: bool = True) -> "Schedule":
+        """The schedule of exists `quantified`. /\\ `conjuncts` (`early_schedule`)."""
+        return cls(b, *early_schedule(b, conjuncts, quantified, cluster_limit, join_sparse))
+
+    def product(self, target, unread: bool = True):
+        """exists Q. (/\\ conjuncts & target), cluster by cluster.
+
+        With `unread`, the bits of a cluster's Q that neither `target` nor an earlier
+        cluster reads are quantified from the cluster alone, before the product:
+        exists u. (r & C) = r & exists u. C (genbuf_40: 7 of the 53 next outputs are
+        read by no Z, Y or X; the fixpoint about 2x faster), instead of again inside
+        every and-exists."""
+        b = self.bdd
+        r = b.exist(self.early, target)
+        read = b.support(target) if unread else None
+        for k, (cluster, qvars) in enumerate(self.schedule):
+            if read is not None:
+                if left := qvars - read - self.before[k]:
+                    cluster = self._narrow(k, cluster, frozenset(left))
+                    qvars = qvars - left
+                else:
+                    self.narrowed[k] = None  # nothing is left alive for it
+            r = b.and_exists(r, cluster, qvars)
+        return r
+
+    def _narrow(self, k: int, cluster, unread: frozenset):
+        """The cluster `k` with `unread` quantified: the last such one is kept, since
+        the set settles after the first calls (genbuf_40: after 30 of 554), and only
+        that one, since each is about as large as the cluster itself."""
+        kept = self.narrowed[k]
+        if kept is None or kept[0] != unread:
+            kept = self.narrowed[k] = (unread, self.bdd.exist(unread, cluster))
+        return kept[1]
+
 
 class ControllablePre:
+    """cpre for one game: the system's clusters (and, with `env_in_image`, the
+    environment's among them), called on a transition-level target (`__call__`)."""
+
     def __init__(self, game: Game, *, partitioned: bool = True, cluster_limit: int = 5000,
                  fused: bool = True, env_in_image: bool = False, join_sparse: bool = True,
                  unread: bool = True):
@@ -128,8 +169,7 @@ class ControllablePre:
         yp = set(game.yp)
         conjuncts = list(game.sys_safety) if partitioned else [game.rho_sys]
         self.unread = unread
-        self._plain = _Schedule(b, *early_schedule(b, conjuncts, yp, cluster_limit,
-                                                   join_sparse))
+        self._plain = Schedule.of(b, conjuncts, yp, cluster_limit, join_sparse)
         self._active = self._plain
         # with env_in_image the image may be rho_e & exists y'. (rho_s & T), the target
         # conjoined with rho_e first: `finish` reads an image only where rho_e holds,
@@ -139,7 +179,7 @@ class ControllablePre:
         self._calls = 0
         self._gap = REPROBE_EVERY  # calls from one re-probe to the next
         self._next_probe = PROBE_CALLS + REPROBE_EVERY
-        self._with_env: _Schedule | None = None  # rho_e's conjuncts among the clusters
+        self._with_env: Schedule | None = None  # rho_e's conjuncts among the clusters
         self._env_apart = False  # rho_e reads no next output (`image`)
         # not where the environment has more bits than the system: there (SYNTECH's
         # robotic arm, whose inputs are a whole array of stations) the probe's image
@@ -155,32 +195,8 @@ class ControllablePre:
     def clusters(self) -> int:
         return len(self._active.schedule)
 
-    def _run(self, sched: _Schedule, target):
-        b = self.bdd
-        r = b.exist(sched.early, target)
-        read = b.support(target) if self.unread else None
-        for k, (cluster, qvars) in enumerate(sched.schedule):
-            if read is not None:
-                if unread := qvars - read - sched.before[k]:
-                    # exists u. (r & cluster) = r & exists u. cluster for bits u that r
-                    # does not read: quantified from the cluster alone, not again inside
-                    # every and-exists (genbuf_40: 7 of the 53 next outputs are read by
-                    # no Z, Y or X; the fixpoint about 2x faster)
-                    cluster = self._narrow(sched, k, cluster, frozenset(unread))
-                    qvars = qvars - unread
-                else:
-                    sched.narrowed[k] = None  # nothing is left alive for it
-            r = b.and_exists(r, cluster, qvars)
-        return r
-
-    def _narrow(self, sched: _Schedule, k: int, cluster, unread: frozenset):
-        """The cluster `k` with `unread` quantified: the last such one is kept, since
-        the set settles after the first calls (genbuf_40: after 30 of 554), and only
-        that one, since each is about as large as the cluster itself."""
-        kept = sched.narrowed[k]
-        if kept is None or kept[0] != unread:
-            kept = sched.narrowed[k] = (unread, self.bdd.exist(unread, cluster))
-        return kept[1]
+    def _run(self, sched: Schedule, target):
+        return sched.product(target, self.unread)
 
     def image(self, target):
         """exists y'. rho_s & T: the system's half of cpre.  It distributes over
@@ -237,7 +253,7 @@ class ControllablePre:
         self.env_in_image = with_env
         if with_env and self._with_env is None:
             # rho_e's conjuncts clustered with the system's
-            self._with_env = _Schedule(self.bdd, *early_schedule(self.bdd, *self._merged))
+            self._with_env = Schedule.of(self.bdd, *self._merged)
         self._active = self._with_env if with_env and self._with_env else self._plain
 
     def finish(self, image):

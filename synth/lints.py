@@ -46,7 +46,7 @@ from specc.compiler import Game
 from specc.compiler.bdd import Node
 from specc.lang.errors import Diagnostic, Location
 
-from .cpre import early_schedule
+from .cpre import Schedule
 from .gr1 import Solution
 
 __all__ = ["Lints", "check", "fair_states"]
@@ -75,32 +75,16 @@ class Lints:
         return out
 
 
-class _Image:
-    """EX over a relation kept as a list of conjuncts, greedily merged into clusters of
-    bounded size, each next bit quantified right after the last cluster that mentions
-    it (early quantification, as `cpre.py` does for the system's bits)."""
-
-    def __init__(self, game: Game, conjuncts: list[Node], *, cluster_limit: int = 5000):
-        b = self.bdd = game.bdd
-        self.early, self.schedule = early_schedule(b, conjuncts, game.xp + game.yp,
-                                                   cluster_limit)
-
-    def __call__(self, target: Node) -> Node:
-        """exists x', y'. R & target (target over current and next bits)."""
-        b = self.bdd
-        r = b.exist(self.early, target)
-        for cluster, qvars in self.schedule:
-            r = b.and_exists(r, cluster, qvars)
-        return r
-
-
 def fair_states(game: Game, rel: list[Node], justice: list[Node]) -> Node:
     """The states with an infinite path along the relation `rel` (a list of conjuncts over
     current and next bits) that takes a step in each `justice[i]` (transition-level)
     infinitely often.  Z is narrowed after each goal (as gr1.py's `gauss_seidel`: every
     iterate stays above the fixpoint), Y grows by its frontier."""
     b = game.bdd
-    ex = _Image(game, rel)
+    # EX over the relation kept as its conjuncts: clusters of bounded size, each next
+    # bit quantified after the last cluster that reads it (as cpre.py does)
+    sched = Schedule.of(b, rel, game.xp + game.yp)
+    ex = sched.product
     goals = justice or [b.true]
     z = game.dom
     while True:

@@ -216,7 +216,7 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
     does not read quantified from the clusters alone, once per set of such bits: the
     same image.  On GenBuf some outputs are read by no fixpoint set, so the narrowed
     clusters are used, and the fixpoint makes the same calls to the same sets."""
-    from specc.synth.cpre import ControllablePre, _Schedule
+    from specc.synth.cpre import ControllablePre, Schedule
     game = _game("genbuf_5")
     plain, narrow = ControllablePre(game, unread=False), ControllablePre(game)
     sol = solve(game)
@@ -232,12 +232,10 @@ def test_bits_the_target_does_not_read_leave_the_cluster_first():
     b = BACKENDS["cudd"]()
     b.declare(["a'", "b'", "x"])
     v = b.var
-    pre = ControllablePre.__new__(ControllablePre)
-    pre.bdd, pre.unread = b, True
     first, second = v("a'") | v("x"), b.xor(v("a'"), v("x")) & (v("b'") | v("x"))
-    sched = _Schedule(b, set(), [(first, set()), (second, {"a'", "b'"})])
+    sched = Schedule(b, set(), [(first, set()), (second, {"a'", "b'"})])
     target = v("x")
-    assert pre._run(sched, target) == b.exist({"a'", "b'"}, first & second & target)
+    assert sched.product(target) == b.exist({"a'", "b'"}, first & second & target)
     assert sched.narrowed[1][0] == frozenset({"b'"})
 
 
@@ -263,5 +261,5 @@ def test_the_image_is_probed_again_after_the_first_calls(monkeypatch):
     assert [w for _c, w in chosen[1:]] == [chosen[1][1]] * (len(chosen) - 1)  # it stands
     assert [c for c, _w in chosen[1:]] == [first + every, first + 3 * every, first + 7 * every]
     assert pre._env_apart and not game.bdd.support(game.rho_env) & set(game.yp)
-    merged = mod._Schedule(game.bdd, *mod.early_schedule(game.bdd, *pre._merged))
+    merged = mod.Schedule.of(game.bdd, *pre._merged)
     assert pre._run(merged, target) == pre._run(pre._plain, target) & game.rho_env
