@@ -95,9 +95,9 @@ PROBE_LARGE = 5000
 # after twice as many calls each time the choice stands (back to this many when it
 # changes): the first calls' targets (the first Y-steps' small sets) need not be like
 # the later ones (AirportShuttleWithTechnicalJob_275 under the fixpoint's sifting:
-# the image with rho_e was larger on each of the first 30 calls and half the size
-# over all 4,295, the fixpoint 3x faster with it), while where rho_e & image is the
-# choice a probe's plain image costs a call's time
+# the image with rho_e is the larger on the first calls and the smaller over the
+# run, and the fixpoint is faster with it), while where rho_e & image is the choice
+# a probe's plain image costs a call's time
 REPROBE_EVERY = 64
 
 
@@ -128,9 +128,8 @@ class Schedule:
 
         With `unread`, the bits of a cluster's Q that neither `target` nor an earlier
         cluster reads are quantified from the cluster alone, before the product:
-        exists u. (r & C) = r & exists u. C (genbuf_40: 7 of the 53 next outputs are
-        read by no Z, Y or X; the fixpoint about 2x faster), instead of again inside
-        every and-exists."""
+        exists u. (r & C) = r & exists u. C (GenBuf has next outputs that no Z, Y or
+        X reads), instead of again inside every and-exists."""
         b = self.bdd
         r = b.exist(self.early, target)
         read = b.support(target) if unread else None
@@ -146,8 +145,8 @@ class Schedule:
 
     def _narrow(self, k: int, cluster, unread: frozenset):
         """The cluster `k` with `unread` quantified: the last such one is kept, since
-        the set settles after the first calls (genbuf_40: after 30 of 554), and only
-        that one, since each is about as large as the cluster itself."""
+        the set settles after the first calls, and only that one, since each is about
+        as large as the cluster itself."""
         kept = self.narrowed[k]
         if kept is None or kept[0] != unread:
             kept = self.narrowed[k] = (unread, self.bdd.exist(unread, cluster))
@@ -225,7 +224,7 @@ class ControllablePre:
         if self._env_apart and not self.env_in_image:
             # rho_e reads no next output: rho_e & exists y'. (rho_s & T) is the image
             # with rho_e in the clusters, the same BDD, at the cost of one conjunction
-            # (jcss12_10: the second image took about 0.36 s each time)
+            # (jcss12_10, where the plain image stays: a whole second image per probe)
             with_env = plain & self.rho_e
         elif self._with_env:
             with_env = self._run(self._with_env, target)

@@ -81,8 +81,9 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 - `unread` (`cpre.py`): the next outputs that the target of an image does not
   read (nor a cluster before the one that quantifies them) are quantified from that
   cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, kept while u stays the
-  same, instead of again inside every and-exists.  GenBuf's outputs include bits no Z, Y or X
-  reads (7 of 53 on genbuf_40): its fixpoint is about twice as fast.
+  same, instead of again inside every and-exists.  GenBuf's outputs include bits
+  no Z, Y or X reads: its fixpoint is about twice as fast (`python3 bench/gr1.py
+  --instances genbuf_65 --no-baseline --ablation --switches unread`).
 
 - `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
   variable once the BDDs have grown by 5 % (`SIFT_GROWTH`; CUDD's default is 20 %),
