@@ -175,6 +175,10 @@ def constant_constraints(game, *, imported: bool = False) -> list[Diagnostic]:
     bl: Blaster | None = None
     out: list[Diagnostic] = []
     for (_side, _name, part), group in groups.items():
+        # (on a slugsin file a group is a whole section, [SYS_TRANS] say, so this builds
+        # its monolithic relation once; the sifting that sets off leaves an order under
+        # which jcss12_10's fixpoint ran about twice as fast as with the lint left out:
+        # mind the fixpoint before making this cheaper)
         conj = b.true
         for _c, u in group:
             conj &= u
