@@ -88,12 +88,12 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
 - `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
   variable once the BDDs have grown by 5 % (`SIFT_GROWTH`; CUDD's default is 20 %),
   and the manager is given back as it was.  Each reordering costs less, and the
-  orders it finds served the fixpoint as well or better (the fixpoint's CPU time,
-  5 % against 20 %, `python3 bench/gr1.py --ablation --switches tight_sifting`
-  at load 1: genbuf_65 7.5 s against 20.0 s, Elevator_cmp_Elevator_60 3.0 s
-  against 26.5 s, roboticarm_Robot_122 20.8 s against 39.2 s, jcss12_10 37.8 s
-  against 44.7 s).  The strategy's extraction (`strategy.extract`) sifts the same
-  way under an engine with the switch.
+  orders it finds served the fixpoint better or about as well (the fixpoint's CPU
+  time, 5 % against 20 %, `python3 bench/gr1.py --ablation --switches
+  tight_sifting` at load 1 to 1.4: genbuf_65 7.9 s against 20.1 s,
+  Elevator_cmp_Elevator_60 3.8 s against 32.0 s, roboticarm_Robot_122 24.6 s
+  against 37.7 s, jcss12_10 25.8 s against 24.6 s).  The strategy's extraction
+  (`strategy.extract`) sifts the same way under an engine with the switch.
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and of
@@ -114,7 +114,8 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   the Y it was computed at is not computed again while Y stays the same.  Fewer
   Y steps: cpre calls jcss12_5 375 to 298, genbuf_40 553 to 407, synt15_40 1659
   to 1358 (`python3 bench/gr1.py --ablation --switches y_within_step`).  The
-  strategy's iterates keep the textbook's steps (a rank lowers by one step).
+  iterates a strategy uses are computed the textbook's way (each X-set of a step
+  reads only the Y of the step before: the strategy's ranks).
 
 `early_stop` ends as soon as the initial condition fails for the current Z
 (a superset of the winning region, so it fails for the winning region too).
