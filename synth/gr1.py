@@ -82,18 +82,22 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   read (nor a cluster before the one that quantifies them) are quantified from that
   cluster alone, exists u. (T & rho_s) = T & exists u. rho_s, kept while u stays the
   same, instead of again inside every and-exists.  GenBuf's outputs include bits
-  no Z, Y or X reads: its fixpoint is about twice as fast (`python3 bench/gr1.py
-  --instances genbuf_65 --no-baseline --ablation --switches unread`).
+  no Z, Y or X reads: its fixpoint is faster (`python3 bench/gr1.py --instances
+  genbuf_65 --no-baseline --ablation --switches unread`, loaded: 9.2 s against
+  12.1 s of CPU).
 
 - `tight_sifting`: while the fixpoint runs, CUDD's dynamic sifting stops moving a
   variable once the BDDs have grown by 5 % (`SIFT_GROWTH`; CUDD's default is 20 %),
   and the manager is given back as it was.  Each reordering costs less, and the
   orders it finds served the fixpoint better or about as well (the fixpoint's CPU
-  time, 5 % against 20 %, `python3 bench/gr1.py --ablation --switches
-  tight_sifting` at load 1 to 1.4: genbuf_65 7.9 s against 20.1 s,
+  time, 5 % against 20 %, at load 1 to 1.4: genbuf_65 7.9 s against 20.1 s,
   Elevator_cmp_Elevator_60 3.8 s against 32.0 s, roboticarm_Robot_122 24.6 s
-  against 37.7 s, jcss12_10 25.8 s against 24.6 s).  The strategy's extraction
-  (`strategy.extract`) sifts the same way under an engine with the switch.
+  against 37.7 s, jcss12_10 25.8 s against 24.6 s; `python3 bench/gr1.py
+  --no-baseline --instances genbuf_65,jcss12_10 --files S/all_unrealizable/
+  Elevator_cmp_Elevator_60.spectra,S/all_realizable/roboticarm_Robot_122.spectra
+  --ablation --switches tight_sifting`, S = tests/corpus/spectra/SYNTECH17).  The
+  strategy's extraction (`strategy.extract`) sifts the same way under an engine
+  with the switch.
 
 - `spread_shapes` (with `skip_stable`): the first round takes the goals of each
   shape in turn with the others (goal shape: the number of bits it reads and of
@@ -102,9 +106,10 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   so each goal found stable before the last goal that changes Z is work thrown
   away; a family of like goals (GenBuf's forty senders) tends to agree, and
   listed first it hides the one goal of another shape that changes Z (GenBuf's
-  last).  Taking shapes in turn meets that goal early: genbuf_40 961 to 553 cpre
-  calls (without `y_within_step`); the listed order is kept where every goal has
-  a shape of its own.
+  last).  Taking shapes in turn meets that goal early: genbuf_40 703 to 407 cpre
+  calls (`python3 bench/gr1.py --no-baseline --instances genbuf_40 --ablation
+  --switches spread_shapes`); the listed order is kept where every goal has a
+  shape of its own.
 
 - `y_within_step` (no iterates kept): within a Y step, each environment goal's X
   joins Y at once, so the next goal's X is computed with it in its start:
@@ -113,7 +118,8 @@ as it was before them, kept so that `bench/gr1.py` can compare the two):
   the textbook's last step does).  An environment goal whose X added nothing at
   the Y it was computed at is not computed again while Y stays the same.  Fewer
   Y steps: cpre calls jcss12_5 375 to 298, genbuf_40 553 to 407, synt15_40 1659
-  to 1358 (`python3 bench/gr1.py --ablation --switches y_within_step`).  The
+  to 1358 (`python3 bench/gr1.py --no-baseline --instances
+  jcss12_5,genbuf_40,synt15_40 --ablation --switches y_within_step`).  The
   iterates a strategy uses are computed the textbook's way (each X-set of a step
   reads only the Y of the step before: the strategy's ranks).
 
@@ -351,6 +357,12 @@ class _Run:
         self.prime = partial(game.prime, swap=eng.swap_prime)
         self.cpre_calls = 0
         self.skipped = 0  # goals not computed (skip_stable)
+        # with shared_image: the system's half of cpre (`ControllablePre.image`) of
+        # (J^s_j & Z') | Y', computed once per Y step instead of once per X step of
+        # every environment goal, and the goal's part once per call.  It pays from
+        # three environment goals on; with two (the AMBA and GenBuf instances) joining
+        # the images cost more than it saved (bench/gr1.py --ablation)
+        self.shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
 
     def first_order(self) -> list[int]:
         """The order of the first round: the goals as listed, or (`spread_shapes`)
@@ -391,12 +403,7 @@ class _Run:
         ys: list = []
         xs: list = []
         r = 0
-        # with shared_image: the system's half of cpre (`ControllablePre.image`) of
-        # (J^s_j & Z') | Y', computed once per Y step instead of once per X step of
-        # every environment goal, and the goal's part once per call.  It pays from
-        # three environment goals on; with two (the AMBA and GenBuf instances) joining
-        # the images cost more than it saved (bench/gr1.py --ablation)
-        shared = eng.shared_image and len(self.not_je) >= _SHARED_FROM
+        shared = self.shared
         early_z = eng.early_y and eng.x_from_z and not keep
         # (not with recycle: its X-sets are upper bounds by position (j, r, i) in the
         # textbook's order of steps, which this changes)
@@ -425,7 +432,7 @@ class _Run:
                         prev = self.old_x.get(_last_key(self.old_x, j, i))
                     if prev is not None:
                         x = prev & z if eng.x_from_z else prev
-                x = self._nu_x(start, nj, x, within, shared)
+                x = self._nu_x(start, nj, x, within)
                 if eng.recycle:
                     new_x[key] = x
                 if keep:
@@ -452,10 +459,10 @@ class _Run:
                 break  # Y lies inside Z (x_from_z): Y = Z is the fixpoint
         return y, ys, xs
 
-    def _nu_x(self, start, nj, x, within, shared: bool):
+    def _nu_x(self, start, nj, x, within):
         """nu X. cpre(start | (!J^e_i & X')) from `x`, inside `within`; `start` is
-        (J^s_j & Z') | Y', or with `shared` its image (`ControllablePre.image`)."""
-        pre, b = self.pre, self.game.bdd
+        (J^s_j & Z') | Y', or with `shared_image` its image (`ControllablePre.image`)."""
+        pre, b, shared = self.pre, self.game.bdd, self.shared
         if self.eng.skip_trivial and nj == b.false:
             # no env goal (J^e_i = true): X does not occur, nu X is one cpre
             self.cpre_calls += 1
